@@ -1,0 +1,31 @@
+# Two commands do all set-up on a fresh clone: `make demo` and `make test`.
+PYTHON ?= python3
+VENV := .venv
+STAMP := $(VENV)/.installed
+BIN := $(VENV)/bin
+
+.PHONY: demo test bench fmu clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[test]'
+	touch $@
+
+build/MirsAlioth.fmu: $(STAMP) $(shell find model fmu_build -name '*.py' -o -name '*.c' -o -name '*.h' 2>/dev/null)
+	$(BIN)/alioth build-fmu -o $@
+
+fmu: build/MirsAlioth.fmu
+
+demo: build/MirsAlioth.fmu
+	$(BIN)/alioth mission --fmu build/MirsAlioth.fmu --out out
+	$(BIN)/alioth report --out out
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+bench: build/MirsAlioth.fmu
+	$(BIN)/python -m bench.run
+
+clean:
+	rm -rf build out
