@@ -107,7 +107,7 @@ def damping(P):
     return ca.diag(ca.vertcat(*(P[n] for n in ("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r"))))
 
 
-def restoring(down_b, beta, P, k):
+def restoring(down_b, beta, P, k, r_b=None):
     """Restoring vector ``g_k(eta)`` of (14), on the left-hand side of (5).
 
     Parameters
@@ -119,20 +119,26 @@ def restoring(down_b, beta, P, k):
         Tilt angle (rad); sets ``dz``.
     P : mapping
         Parameters.
-    k : 0 or 1
-        1 where the body is wet (buoyancy acts).
+    k : 0, 1 or a wetted fraction in [0, 1]
+        The share of the buoyancy acting.
+    r_b : expression (3), optional
+        Where the buoyancy acts, relative to the CoB (default: the CoB itself). Only a partly
+        wetted hull moves it (:mod:`model.effects`).
 
     Returns
     -------
     casadi expression
-        ``[-(G - k B) down_b; -r_g x (G down_b)]``: the weight acts at the CoG, the buoyancy at
-        the origin (the CoB), so only the weight has a moment, ``dz G [c_theta s_phi, s_theta,
-        0]``. The printed (14) has ``-dz B`` there: wrong sign and wrong force (E4).
+        ``[-(G - k B) down_b; -r_g x (G down_b) + r_b x (k B down_b)]``: the weight acts at the
+        CoG, the buoyancy at the origin (the CoB), so only the weight has a moment,
+        ``dz G [c_theta s_phi, s_theta, 0]``. The printed (14) has ``-dz B`` there: wrong sign
+        and wrong force (docs/errata.md, E4).
     """
     G = P["m"] * P["g"]
     r_g = ca.vertcat(0, 0, morphing.dz(beta, P))
     force = (G - k * P["B"]) * down_b
     moment = ca.cross(r_g, G * down_b)
+    if r_b is not None:
+        moment = moment - ca.cross(r_b, k * P["B"] * down_b)
     return -ca.vertcat(force, moment)
 
 
@@ -143,7 +149,7 @@ def propulsion(beta, omega, P, k_prop):
     return actuation.control_effectiveness(beta, K_T, K_M, P) @ actuation.thrust_input(omega)
 
 
-def nu_dot(nu, down_b, beta, omega, tau_ext, P, medium, extra=None):
+def nu_dot(nu, down_b, beta, omega, tau_ext, P, medium, *, wet=None, thrust_gain=1, r_b=None, extra=None):
     """Body accelerations from (5): ``nu_dot = M^-1 (tau_k + tau_Delta - C nu - k D nu - g_k)``.
 
     Parameters
@@ -162,24 +168,28 @@ def nu_dot(nu, down_b, beta, omega, tau_ext, P, medium, extra=None):
         Parameters.
     medium : number or expression
         0 air, 1 transition, 2 water.
-    extra : expression (6), optional
-        Further generalised forces on the right-hand side (unmodelled effects).
+    wet, thrust_gain, r_b, extra : optional
+        Hooks of the unmodelled effects (:mod:`model.effects`): the wetted fraction replacing
+        ``k`` for added mass, damping and buoyancy; a factor on the propulsion wrench; where the
+        buoyancy acts; further generalised forces on the right-hand side. The defaults give
+        the paper's model.
 
     Returns
     -------
     expression (6)
     """
     k, k_prop = medium_flags(medium)
+    wet = k if wet is None else wet
     M_RB = rigid_body_mass(beta, P)
     M_A = added_mass(P)
-    M = M_RB + k * M_A
-    C = coriolis(M_RB, nu) + k * coriolis(M_A, nu)
+    M = M_RB + wet * M_A
+    C = coriolis(M_RB, nu) + wet * coriolis(M_A, nu)
     rhs = (
-        propulsion(beta, omega, P, k_prop)
+        thrust_gain * propulsion(beta, omega, P, k_prop)
         + tau_ext
         - C @ nu
-        - k * damping(P) @ nu
-        - restoring(down_b, beta, P, k)
+        - wet * damping(P) @ nu
+        - restoring(down_b, beta, P, wet, r_b)
     )
     if extra is not None:
         rhs = rhs + extra

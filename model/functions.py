@@ -18,7 +18,12 @@ name                   inputs -> outputs                      what
 ``control_eff``        beta, p -> B_air(6x4), B_water(6x4)     (10)
 ``next_medium``        medium, z, p -> medium                  (15) with hysteresis
 ``event_indicators``   x(13), p -> (4)                         depth residuals
+``plant_rhs``          x(18), u(11), p, medium -> xdot(18)     with the effects of
+                                                              :mod:`model.effects`
+``plant_outputs``      x(18) -> y(12)                          outputs of a plant state
 =====================  =====================================  ===============================
+
+The event indicators only read ``x[2]`` (the depth), so they serve the plant's state too.
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ from functools import lru_cache
 
 import casadi as ca
 
-from . import actuation, dynamics, media, morphing, system
+from . import actuation, dynamics, effects, media, morphing, system
 from .frames import rot_zyx
 from .parameters import NAMES
 
@@ -47,6 +52,8 @@ FUNCTION_NAMES = (
     "morphing",
     "next_medium",
     "event_indicators",
+    "plant_rhs",
+    "plant_outputs",
 )
 
 
@@ -166,6 +173,18 @@ def _event_indicators():
     return ca.Function("event_indicators", [x, p], [media.event_indicators(x[2], P)], ["x", "p"], ["ind"])
 
 
+def _plant_rhs():
+    _, _, u, p, P, medium = symbols()
+    x = ca.SX.sym("x", effects.NX_PLANT)
+    return ca.Function("plant_rhs", [x, u, p, medium], [effects.plant_rhs(x, u, P, medium)],
+                       ["x", "u", "p", "medium"], ["xdot"])
+
+
+def _plant_outputs():
+    x = ca.SX.sym("x", effects.NX_PLANT)
+    return ca.Function("plant_outputs", [x], [effects.plant_outputs(x)], ["x"], ["y"])
+
+
 _BUILDERS = {
     "rhs": _rhs,
     "rhs_air": _rhs_fixed(dynamics.AIR, "rhs_air"),
@@ -180,4 +199,6 @@ _BUILDERS = {
     "morphing": _morphing,
     "next_medium": _next_medium,
     "event_indicators": _event_indicators,
+    "plant_rhs": _plant_rhs,
+    "plant_outputs": _plant_outputs,
 }

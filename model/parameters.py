@@ -14,6 +14,10 @@ Values that Table I lacks are derived or assumed, and say so in their ``source``
   it, reaches the surface for a level vehicle: ``z_delta = z_t``. If ``z_t`` is overridden and
   ``z_delta`` is not, ``z_delta`` follows ``z_t``.
 * ``z_hyst``: the hysteresis band of the medium switching (not in the paper), 1 cm.
+
+The rows whose ``source`` starts with ``effect:`` parametrise the unmodelled effects of
+:mod:`model.effects` (the truth plant, the diagnosis, the FMU's optional terms); their
+defaults switch the effects off, so the nominal model is the paper's.
 """
 
 from __future__ import annotations
@@ -32,6 +36,11 @@ __all__ = [
     "Parameters",
     "defaults",
     "water_density",
+    "param",
+    "effect_of",
+    "by_source",
+    "PAPER_NAMES",
+    "EFFECT_NAMES",
 ]
 
 
@@ -74,6 +83,7 @@ class Param:
 
 
 _T = "Table I"
+_E = "effect: "
 
 # fmt: off
 TABLE: tuple[Param, ...] = (
@@ -121,10 +131,32 @@ TABLE: tuple[Param, ...] = (
     Param("g",      9.80665,   "m/s2",  "gravitational acceleration", "assumed: standard gravity", "positive", 37, "g"),
     Param("z_delta", 0.0525,   "m",     "CoB depth at which the propeller plane reaches the surface (15b)", "derived: z_t (level vehicle)", "positive", 38, r"z_\Delta"),
     Param("z_hyst", 0.01,      "m",     "hysteresis band of the medium switching: a medium is left only z_hyst beyond its boundary", "assumed: 1 cm", "nonnegative", 39, r"z_{hyst}"),
+    # unmodelled effects (model/effects.py): not in the paper; the defaults switch them off ---
+    Param("X_uu",   0.0,       "kg/m",  "quadratic damping in water, surge: -X_uu |u| u", _E + "quadratic_damping", "nonnegative", 40, "X_{u|u|}"),
+    Param("Y_vv",   0.0,       "kg/m",  "quadratic damping in water, sway", _E + "quadratic_damping", "nonnegative", 41, "Y_{v|v|}"),
+    Param("Z_ww",   0.0,       "kg/m",  "quadratic damping in water, heave", _E + "quadratic_damping", "nonnegative", 42, "Z_{w|w|}"),
+    Param("K_pp",   0.0,       "kg.m2", "quadratic damping in water, roll", _E + "quadratic_damping", "nonnegative", 43, "K_{p|p|}"),
+    Param("M_qq",   0.0,       "kg.m2", "quadratic damping in water, pitch", _E + "quadratic_damping", "nonnegative", 44, "M_{q|q|}"),
+    Param("N_rr",   0.0,       "kg.m2", "quadratic damping in water, yaw", _E + "quadratic_damping", "nonnegative", 45, "N_{r|r|}"),
+    Param("X_uu_air", 0.0,     "kg/m",  "aerodynamic drag in air, surge: -X_uu_air |u| u", _E + "air_drag", "nonnegative", 46, "X^{air}_{u|u|}"),
+    Param("Y_vv_air", 0.0,     "kg/m",  "aerodynamic drag in air, sway", _E + "air_drag", "nonnegative", 47, "Y^{air}_{v|v|}"),
+    Param("Z_ww_air", 0.0,     "kg/m",  "aerodynamic drag in air, heave", _E + "air_drag", "nonnegative", 48, "Z^{air}_{w|w|}"),
+    Param("c_unit", 0.0,       "kg/s",  "normal damping of each tilted unit in water: f_i = -c_unit (t_i . v_i) t_i at the unit", _E + "beta_hydrodynamics", "nonnegative", 49, "c_{unit}"),
+    Param("tau_m_air", 0.0,    "s",     "motor and ESC time constant in air (0: no lag)", _E + "motor_lag", "nonnegative", 50, r"\tau_{m,0}"),
+    Param("tau_m_water", 0.0,  "s",     "motor and ESC time constant in water (0: no lag)", _E + "motor_lag", "nonnegative", 51, r"\tau_{m,1}"),
+    Param("Q_max_water", 0.0,  "N.m",   "motor torque limit in water, |omega| <= sqrt(Q_max/K_1M) (0: no limit)", _E + "motor_lag", "nonnegative", 52, "Q_{max}"),
+    Param("tau_servo", 0.0,    "s",     "tilt servo time constant (0: no lag)", _E + "servo_lag", "nonnegative", 53, r"\tau_\beta"),
+    Param("h_sub",  0.0,       "m",     "hull height across which buoyancy, added mass and damping grow with the wetted fraction (0: step at z = 0)", _E + "partial_submersion", "nonnegative", 54, "h_{sub}"),
+    Param("eta_in", 0.0,       "1",     "thrust loss of the propellers at the surface while entering (descending)", _E + "surface_thrust_loss", "nonnegative", 55, r"\eta_{in}"),
+    Param("eta_out", 0.0,      "1",     "thrust loss of the propellers at the surface while leaving (ascending)", _E + "surface_thrust_loss", "nonnegative", 56, r"\eta_{out}"),
+    Param("w_surf", 0.03,      "m",     "half width of the surface band of the thrust loss", _E + "surface_thrust_loss", "positive", 57, "w_{surf}"),
 )
 # fmt: on
 
 NAMES: tuple[str, ...] = tuple(p.name for p in TABLE)
+#: The paper's parameters (Table I and the three additions) and the effects' parameters.
+PAPER_NAMES: tuple[str, ...] = tuple(p.name for p in TABLE if not p.source.startswith(_E))
+EFFECT_NAMES: tuple[str, ...] = tuple(p.name for p in TABLE if p.source.startswith(_E))
 _BY_NAME: Mapping[str, Param] = MappingProxyType({p.name: p for p in TABLE})
 
 #: Actuator limits used by the trim and the truth plant (not part of the rhs): assumed,
@@ -270,6 +302,12 @@ def param(name: str) -> Param:
         return _BY_NAME[name]
     except KeyError:
         raise ParameterError(f"unknown parameter {name!r}; known: {', '.join(NAMES)}") from None
+
+
+def effect_of(name: str) -> str | None:
+    """The effect a parameter belongs to (``"motor_lag"``...), or None for the paper's own."""
+    src = param(name).source
+    return src[len(_E):] if src.startswith(_E) else None
 
 
 def by_source(prefix: str) -> Iterable[Param]:

@@ -43,7 +43,7 @@ def split_inputs(u):
     return u[0:4], u[4], u[5:11]
 
 
-def rhs_quat(x, u, P, medium, extra=None):
+def rhs_quat(x, u, P, medium):
     """``x_dot`` of the quaternion form for a medium (0 air, 1 transition, 2 water).
 
     Parameters
@@ -53,27 +53,21 @@ def rhs_quat(x, u, P, medium, extra=None):
     P : mapping
         Parameters by name.
     medium : number or expression
-    extra : callable, optional
-        ``extra(x, u, R, nu) -> (6,)`` generalised force added to the right-hand side of (5).
     """
     q, v, w = x[3:7], x[7:10], x[10:13]
     omega, beta, tau_ext = split_inputs(u)
     R = quat_to_rot(q)
-    nu = ca.vertcat(v, w)
-    tau_x = None if extra is None else extra(x, u, R, nu)
-    acc = nu_dot(nu, R[2, :].T, beta, omega, tau_ext, P, medium, tau_x)
+    acc = nu_dot(ca.vertcat(v, w), R[2, :].T, beta, omega, tau_ext, P, medium)
     return ca.vertcat(R @ v, quat_rate(q, w), acc)
 
 
-def rhs_euler(x, u, P, medium, extra=None):
+def rhs_euler(x, u, P, medium):
     """``x_dot`` of the Euler form, (6) with ``J = diag(R, T)`` of (1), (2)."""
     phi, theta, psi = x[3], x[4], x[5]
     v, w = x[6:9], x[9:12]
     omega, beta, tau_ext = split_inputs(u)
     R = rot_zyx(phi, theta, psi)
-    nu = ca.vertcat(v, w)
-    tau_x = None if extra is None else extra(x, u, R, nu)
-    acc = nu_dot(nu, R[2, :].T, beta, omega, tau_ext, P, medium, tau_x)
+    acc = nu_dot(ca.vertcat(v, w), R[2, :].T, beta, omega, tau_ext, P, medium)
     return ca.vertcat(R @ v, euler_rate_matrix(phi, theta) @ w, acc)
 
 

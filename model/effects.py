@@ -1,0 +1,189 @@
+"""Unmodelled effects: the paper's model plus switchable physical terms (the "plant").
+
+The paper leaves out nonlinear damping, motor dynamics, the hydrodynamics of the morphing
+units, partial submersion across the surface and more. Each effect below is a physical term
+with parameters in :data:`model.parameters.TABLE` (rows whose source is ``effect: NAME``);
+their defaults switch the effects off, and the plant is then the paper's model exactly.
+
+The plant has five states more than the paper's model: the actual motor speeds ``Omega_i``
+(first-order lag) and the actual tilt ``beta_a`` (servo lag). They are frozen (zero
+derivative) while their lag is off.
+
+==========================  =================================================================
+effect                      term
+==========================  =================================================================
+``quadratic_damping``       ``-k diag(X_uu..N_rr) |nu| nu`` in water
+``air_drag``                ``-(1 - k) diag(X_uu_air, Y_vv_air, Z_ww_air) |v| v`` in air
+``beta_hydrodynamics``      each wet unit resists motion along its thrust axis:
+                            ``f_i = -c_unit (t_i . v_i) t_i`` at ``r_i``, ``v_i = v + w x r_i``
+``motor_lag``               ``Omega_dot = (sat(omega_cmd) - Omega) / tau_m`` per medium; in
+                            water ``|omega| <= sqrt(Q_max_water / K_1M)`` (torque limit)
+``servo_lag``               ``beta_a_dot = (beta_cmd - beta_a) / tau_servo``
+``partial_submersion``      buoyancy, added mass and damping scale with the wetted fraction
+                            ``s = clamp(1/2 + z / h_sub, 0, 1)`` of a hull of height
+                            ``h_sub`` centred on the CoB; the buoyancy acts at the centroid of
+                            the wetted part, ``(1 - s) h_sub / 2`` below the CoB
+``surface_thrust_loss``     propulsion times ``1 - eta exp(-(d_p / w_surf)^2)``, ``d_p`` the
+                            depth of the propeller plane, ``eta`` from ``eta_in`` (descending)
+                            to ``eta_out`` (ascending)
+``parameter_error``         the plant's own parameter values differ from Table I
+==========================  =================================================================
+
+Neglected even here: the momentum of the added mass entering the water (``s_dot M_A nu``),
+the attitude's effect on the wetted fraction, and a lag's state while it is switched off.
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+import casadi as ca
+
+from . import actuation
+from .dynamics import medium_flags, nu_dot
+from .frames import quat_rate, quat_to_rot
+from .parameters import TABLE
+from .system import STATES_QUAT, outputs_quat, split_inputs
+
+__all__ = [
+    "EFFECTS",
+    "EFFECT_PARAMS",
+    "TRUTH",
+    "PLANT_STATES",
+    "NX_PLANT",
+    "plant_rhs",
+    "plant_outputs",
+    "plant_state",
+    "wetted_fraction",
+]
+
+#: The effect names of CONTRACTS, in the order of the diagnosis library.
+EFFECTS = (
+    "quadratic_damping",
+    "air_drag",
+    "beta_hydrodynamics",
+    "motor_lag",
+    "servo_lag",
+    "partial_submersion",
+    "surface_thrust_loss",
+    "parameter_error",
+)
+
+#: Parameters of each effect (``parameter_error`` changes the paper's own parameters).
+EFFECT_PARAMS = MappingProxyType(
+    {
+        name: tuple(p.name for p in TABLE if p.source == f"effect: {name}")
+        for name in EFFECTS
+        if name != "parameter_error"
+    }
+    | {"parameter_error": ("m", "I_xxf", "I_yyf", "I_zzf", "z_gf", "K_0T", "K_1T")}
+)
+
+#: Parameter values of the truth plant when an effect is switched on (``alioth synth``).
+TRUTH = MappingProxyType(
+    {
+        "quadratic_damping": {"X_uu": 6.0, "Y_vv": 7.0, "Z_ww": 8.0, "K_pp": 0.004, "M_qq": 0.004, "N_rr": 0.006},
+        "air_drag": {"X_uu_air": 0.25, "Y_vv_air": 0.25, "Z_ww_air": 0.35},
+        "beta_hydrodynamics": {"c_unit": 2.0},
+        "motor_lag": {"tau_m_air": 0.04, "tau_m_water": 0.12, "Q_max_water": 0.025},
+        "servo_lag": {"tau_servo": 0.2},
+        "partial_submersion": {"h_sub": 0.10},
+        "surface_thrust_loss": {"eta_in": 0.4, "eta_out": 0.25, "w_surf": 0.03},
+        "parameter_error": {"m": 0.742, "I_xxf": 0.140, "I_yyf": 0.120, "I_zzf": 0.083, "z_gf": 0.051,
+                            "K_0T": 1.0220e-6, "K_1T": 0.6337e-3},
+    }
+)
+
+PLANT_STATES = STATES_QUAT + ("Omega1", "Omega2", "Omega3", "Omega4", "beta_a")
+NX_PLANT = len(PLANT_STATES)
+_LAG_FLOOR = 1e-6  # s, keeps the unused branch of a switched-off lag finite
+
+
+def wetted_fraction(z, P, k):
+    """Share of the hull under water: ``clamp(1/2 + z / h_sub, 0, 1)``, or ``k`` if ``h_sub = 0``."""
+    h = P["h_sub"]
+    s = ca.fmin(1, ca.fmax(0, 0.5 + z / ca.fmax(h, _LAG_FLOOR)))
+    return ca.if_else(h > 0, s, k)
+
+
+def _motor(omega_cmd, Omega, P, k_prop):
+    """Actual motor speeds and the motor states' derivative.
+
+    In water with a torque limit, the speed cannot exceed ``sqrt(Q_max / K_1M)``: neither the
+    command nor a motor still spinning from the air (the water's drag brakes it at once).
+    """
+    limit = ca.sqrt(P["Q_max_water"] / P["K_1M"])
+    limited = k_prop * P["Q_max_water"] > 0
+
+    def clamp(w):
+        return ca.if_else(limited, ca.fmin(limit, ca.fmax(-limit, w)), w)
+
+    sat = clamp(omega_cmd)
+    tau = P["tau_m_air"] + k_prop * (P["tau_m_water"] - P["tau_m_air"])
+    on = tau > 0
+    return ca.if_else(on, clamp(Omega), sat), ca.if_else(on, (sat - Omega) / ca.fmax(tau, _LAG_FLOOR), 0)
+
+
+def _servo(beta_cmd, beta_a, P):
+    on = P["tau_servo"] > 0
+    return (
+        ca.if_else(on, beta_a, beta_cmd),
+        ca.if_else(on, (beta_cmd - beta_a) / ca.fmax(P["tau_servo"], _LAG_FLOOR), 0),
+    )
+
+
+def _thrust_gain(z, R, v, P):
+    """Thrust factor of the propellers near the surface (surface_thrust_loss)."""
+    depth = z - P["z_t"] * R[2, 2]  # depth of the propeller plane (m)
+    climb = (R @ v)[2]  # earth vertical velocity, > 0 descending
+    blend = 0.5 * (1 + ca.tanh(climb / 0.05))
+    eta = P["eta_out"] + blend * (P["eta_in"] - P["eta_out"])
+    return 1 - eta * ca.exp(-((depth / P["w_surf"]) ** 2))
+
+
+def _unit_damping(beta, nu, P, k_prop):
+    """Generalised force of the four units resisting motion along their thrust axes, in water."""
+    v, w = nu[0:3], nu[3:6]
+    total = ca.DM.zeros(6, 1)
+    for motor in actuation.MOTORS:
+        t = actuation.thrust_axis(beta, motor)
+        r = actuation.motor_position(P, motor)
+        f = -P["c_unit"] * ca.dot(t, v + ca.cross(w, r)) * t
+        total = total + ca.vertcat(f, ca.cross(r, f))
+    return k_prop * total
+
+
+def _quadratic(nu, P, wet):
+    water = ca.vertcat(*(P[n] for n in ("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr"))) * ca.fabs(nu) * nu
+    air = ca.vertcat(*(P[n] for n in ("X_uu_air", "Y_vv_air", "Z_ww_air")), 0, 0, 0) * ca.fabs(nu) * nu
+    return -wet * water - (1 - wet) * air
+
+
+def plant_rhs(x, u, P, medium):
+    """``x_dot`` of the plant (18 states, :data:`PLANT_STATES`), inputs as the paper's model."""
+    q, v, w = x[3:7], x[7:10], x[10:13]
+    Omega, beta_a = x[13:17], x[17]
+    omega_cmd, beta_cmd, tau_ext = split_inputs(u)
+    k, k_prop = medium_flags(medium)
+    R = quat_to_rot(q)
+    nu = ca.vertcat(v, w)
+    omega, Omega_dot = _motor(omega_cmd, Omega, P, k_prop)
+    beta, beta_dot = _servo(beta_cmd, beta_a, P)
+    wet = wetted_fraction(x[2], P, k)
+    s_arm = ca.if_else(P["h_sub"] > 0, (1 - wet) * P["h_sub"] / 2, 0)
+    extra = _quadratic(nu, P, wet) + _unit_damping(beta, nu, P, k_prop)
+    acc = nu_dot(
+        nu, R[2, :].T, beta, omega, tau_ext, P, medium,
+        wet=wet, thrust_gain=_thrust_gain(x[2], R, v, P), r_b=ca.vertcat(0, 0, s_arm), extra=extra,
+    )
+    return ca.vertcat(R @ v, quat_rate(q, w), acc, Omega_dot, beta_dot)
+
+
+def plant_outputs(x):
+    """``[x y z phi theta psi u v w p q r]`` of a plant state."""
+    return outputs_quat(x[0:13])
+
+
+def plant_state(x13, omega=(0.0, 0.0, 0.0, 0.0), beta=0.0):
+    """A plant state from a paper-model state and the initial motor speeds and tilt."""
+    return ca.vertcat(x13, *omega, beta)
