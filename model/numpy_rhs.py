@@ -23,6 +23,11 @@ _SX = np.array([1.0, -1.0, 1.0, -1.0])  # forward signs of motors 1..4 (PX4 quad
 _SY = np.array([1.0, -1.0, -1.0, 1.0])  # right signs
 
 
+def _cross(a, b):
+    """Cross product of two 3-vectors (np.cross is slow on small arrays)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 class NumpyModel:
     """The model's rhs for one parameter vector, with numpy.
 
@@ -34,6 +39,18 @@ class NumpyModel:
 
     def __init__(self, p):
         self.p = np.asarray(p, dtype=float)
+        g = self._get
+        self._MA = -np.array(
+            [
+                [g("X_udot"), 0, 0, 0, g("X_qdot"), 0],
+                [0, g("Y_vdot"), 0, g("Y_pdot"), 0, 0],
+                [0, 0, g("Z_wdot"), 0, 0, 0],
+                [0, g("Y_pdot"), 0, g("K_pdot"), 0, 0],
+                [g("X_qdot"), 0, 0, 0, g("M_qdot"), 0],
+                [0, 0, 0, 0, 0, g("N_rdot")],
+            ]
+        )
+        self._D = np.array([g(n) for n in ("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")])
 
     def _get(self, name):
         return self.p[_IDX[name]]
@@ -72,7 +89,8 @@ class NumpyModel:
         t = np.stack([cb * _EX / math.sqrt(2), cb * _EY / math.sqrt(2), -sb * np.ones(4)])  # 3x4
         r = np.stack([_SX * a, _SY * a, -g("z_t") * np.ones(4)])
         f = KT * t * u
-        mom = np.cross(r.T, f.T).T + _EPSI * KM * u * t
+        mom = np.stack([r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]])
+        mom = mom + _EPSI * KM * u * t
         return np.concatenate([f.sum(axis=1), mom.sum(axis=1)])
 
     def nu_dot(self, nu, down_b, beta, omega, tau_ext, medium):
@@ -84,40 +102,29 @@ class NumpyModel:
         v, w = nu[:3], nu[3:]
         rg = np.array([0.0, 0.0, dz])
         Io = np.diag(Ig) + m * (dz * dz * np.diag([1.0, 1.0, 0.0]))
-        MA = -np.array(
-            [
-                [g("X_udot"), 0, 0, 0, g("X_qdot"), 0],
-                [0, g("Y_vdot"), 0, g("Y_pdot"), 0, 0],
-                [0, 0, g("Z_wdot"), 0, 0, 0],
-                [0, g("Y_pdot"), 0, g("K_pdot"), 0, 0],
-                [g("X_qdot"), 0, 0, 0, g("M_qdot"), 0],
-                [0, 0, 0, 0, 0, g("N_rdot")],
-            ]
-        )
-        Srg = np.array([[0, -dz, 0], [dz, 0, 0], [0, 0, 0.0]])
-        MRB = np.block([[m * np.eye(3), -m * Srg], [m * Srg, Io]])
-        M = MRB + k * MA
+        M = k * self._MA
+        M[0:3, 0:3] += m * np.eye(3)
+        M[0, 4] += m * dz
+        M[1, 3] -= m * dz
+        M[3, 1] -= m * dz
+        M[4, 0] += m * dz
+        M[3:6, 3:6] += Io
         # rigid-body Coriolis as Newton-Euler about the CoB:
         #   m (w x v + w x (w x r_g)),  w x (Io w) + m r_g x (w x v)
-        f_c = m * (np.cross(w, v) + np.cross(w, np.cross(w, rg)))
-        m_c = np.cross(w, Io @ w) + m * np.cross(rg, np.cross(w, v))
+        wxv = _cross(w, v)
+        f_c = m * (wxv + _cross(w, _cross(w, rg)))
+        m_c = _cross(w, Io @ w) + m * _cross(rg, wxv)
         # added-mass Coriolis (Fossen): [w x a; v x a + w x b], a,b = M_A nu
-        ab = MA @ nu
+        ab = self._MA @ nu
         a_, b_ = ab[:3], ab[3:]
-        f_a = np.cross(w, a_)
-        m_a = np.cross(v, a_) + np.cross(w, b_)
-        damping = np.array([g(n) for n in ("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")]) * nu
+        f_a = _cross(w, a_)
+        m_a = _cross(v, a_) + _cross(w, b_)
         G = m * g("g")
         f_g = (G - k * g("B")) * down_b
-        m_g = np.cross(rg, G * down_b)
-        rhs = (
-            self.wrench(beta, omega, medium >= 2)
-            + np.asarray(tau_ext)
-            - np.concatenate([f_c, m_c])
-            - k * np.concatenate([f_a, m_a])
-            - k * damping
-            + np.concatenate([f_g, m_g])
-        )
+        m_g = _cross(rg, G * down_b)
+        rhs = self.wrench(beta, omega, medium >= 2) + np.asarray(tau_ext)
+        rhs[:3] += f_g - f_c - k * (f_a + self._D[:3] * v)
+        rhs[3:] += m_g - m_c - k * (m_a + self._D[3:] * w)
         return np.linalg.solve(M, rhs)
 
     def rhs_euler(self, x, u, medium):

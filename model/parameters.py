@@ -128,7 +128,7 @@ TABLE: tuple[Param, ...] = (
     Param("M_qdot", -0.0035,   "kg.m2", "added mass derivative, pitch", _T, "nonpositive", 35, r"M_{\dot q}"),
     Param("N_rdot", -0.0008,   "kg.m2", "added mass derivative, yaw", _T, "nonpositive", 36, r"N_{\dot r}"),
     # environment and switching ----------------------------------------------------------
-    Param("g",      9.80665,   "m/s2",  "gravitational acceleration", "assumed: standard gravity", "positive", 37, "g"),
+    Param("g",      9.80665,   "m/s2",  "gravitational acceleration", "assumed: standard gravity", "nonnegative", 37, "g"),
     Param("z_delta", 0.0525,   "m",     "CoB depth at which the propeller plane reaches the surface (15b)", "derived: z_t (level vehicle)", "positive", 38, r"z_\Delta"),
     Param("z_hyst", 0.01,      "m",     "hysteresis band of the medium switching: a medium is left only z_hyst beyond its boundary", "assumed: 1 cm", "nonnegative", 39, r"z_{hyst}"),
     # unmodelled effects (model/effects.py): not in the paper; the defaults switch them off ---
@@ -282,6 +282,8 @@ def water_density(p: Mapping[str, float]) -> float:
     float
         Density in kg/m^3.
     """
+    if p["g"] == 0.0:
+        raise ParameterError("the water density B / (g (4 V_p + V_f)) is undefined for g = 0")
     return p["B"] / (p["g"] * (4.0 * p["V_p"] + p["V_f"]))
 
 

@@ -51,6 +51,7 @@ KINDS = {
     "medium": "the medium, the discrete state (0 air, 1 transition, 2 water)",
     "n_switch": "number of medium changes since initialisation",
     "t_switch": "time of the latest medium change",
+    "n_rhs": "number of right-hand side evaluations",
 }
 
 
@@ -278,13 +279,15 @@ SOLVER_SETTINGS: tuple[Setting, ...] = (
 )
 # fmt: on
 
-#: The discrete outputs: (kind, name, vr, type, unit, description).
-DISCRETE_OUTPUTS: tuple[tuple[str, str, int, str, str, str], ...] = (
-    ("medium", "medium", 1601, "Integer", "",
+#: The discrete variables: (kind, name, vr, type, causality, unit, description).
+DISCRETE_OUTPUTS: tuple[tuple[str, str, int, str, str, str, str], ...] = (
+    ("medium", "medium", 1601, "Integer", "output", "",
      "medium, the discrete state: 0 air, 1 transition (body wet, propellers dry), 2 water"),
-    ("n_switch", "n_switch", 1602, "Integer", "", "number of medium changes since initialisation"),
-    ("t_switch", "t_switch", 1603, "Real", "s",
+    ("n_switch", "n_switch", 1602, "Integer", "output", "", "number of medium changes since initialisation"),
+    ("t_switch", "t_switch", 1603, "Real", "output", "s",
      "time of the latest medium change (start time until the first); co-simulation locates it inside a step"),
+    ("n_rhs", "solver.n_rhs", 1604, "Real", "local", "1",
+     "number of right-hand side evaluations since instantiation (a count, for benchmarks)"),
 )
 
 _BY_MODEL_NAME = {s.model_name: s for s in SIGNALS}
@@ -382,9 +385,9 @@ def build_table(
         rows.append(Variable(f"der({s.fmu_name})", s.der_vr, "Real", "local", "continuous", "calculated", unit, None,
                              None, f"time derivative of {s.fmu_name}", "derivative", i, state=i, source="model.system"))
         nominals.append(s.nominal)
-    for kind, name, vr, typ, unit, desc in DISCRETE_OUTPUTS:
-        rows.append(Variable(name, vr, typ, "output", "discrete", "calculated", unit, None, None, desc, kind, 0,
-                             source="model.media"))
+    for kind, name, vr, typ, causality, unit, desc in DISCRETE_OUTPUTS:
+        rows.append(Variable(name, vr, typ, causality, "discrete", "calculated", unit, None, None, desc, kind, 0,
+                             source="model.media" if causality == "output" else "solver"))
     _check_unique(rows)
     return VariableTable(tuple(rows), tuple(states), tuple(inputs), tuple(outputs), tuple(starts),
                          tuple(p.name for p in params), tuple(settings), tuple(nominals))
