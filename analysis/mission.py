@@ -21,6 +21,7 @@ import numpy as np
 
 from model import functions
 from model.dynamics import AIR, TRANSITION, WATER
+from model.numpy_rhs import rot_zyx
 from model.parameters import LIMITS, Parameters
 
 __all__ = ["Waypoint", "Mission", "standard_mission", "Controller"]
@@ -105,18 +106,6 @@ def standard_mission() -> Mission:
         Waypoint(100.0, (0.0, 0.0, -1.5), 0.0, up),
     )
     return Mission(wps, 100.0, (0.0, 0.0, -1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
-
-
-def _rot(phi, theta, psi):
-    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
-                              math.cos(psi), math.sin(psi))
-    return np.array(
-        [
-            [cp * ct, cp * st * sf - sp * cf, sp * sf + cp * cf * st],
-            [sp * ct, sp * st * sf + cp * cf, -cp * sf + sp * cf * st],
-            [-st, ct * sf, ct * cf],
-        ]
-    )
 
 
 def _vee(S):
@@ -293,7 +282,7 @@ class Controller:
         y = np.asarray(y, dtype=float)
         P = self.params
         pos, eul, v_b, w_b = y[0:3], y[3:6], y[6:9], y[9:12]
-        R = _rot(*eul)
+        R = rot_zyx(*eul)
         v_e = R @ v_b
         p_ref, v_ref, psi_ref, beta_pref = self.mission.reference(t)
         wet = medium != AIR

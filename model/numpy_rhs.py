@@ -13,7 +13,7 @@ import numpy as np
 
 from .parameters import NAMES
 
-__all__ = ["NumpyModel"]
+__all__ = ["NumpyModel", "rot_zyx"]
 
 _IDX = {n: i for i, n in enumerate(NAMES)}
 _EX = np.array([1.0, -1.0, 1.0, -1.0])
@@ -21,6 +21,19 @@ _EY = np.array([-1.0, 1.0, 1.0, -1.0])
 _EPSI = np.array([1.0, 1.0, -1.0, -1.0])
 _SX = np.array([1.0, -1.0, 1.0, -1.0])  # forward signs of motors 1..4 (PX4 quad-X)
 _SY = np.array([1.0, -1.0, -1.0, 1.0])  # right signs
+
+
+def rot_zyx(phi, theta, psi):
+    """Body-to-earth rotation of ZYX Euler angles, (1) as derived (numpy)."""
+    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                              math.cos(psi), math.sin(psi))
+    return np.array(
+        [
+            [cp * ct, cp * st * sf - sp * cf, sp * sf + cp * cf * st],
+            [sp * ct, sp * st * sf + cp * cf, -cp * sf + sp * cf * st],
+            [-st, ct * sf, ct * cf],
+        ]
+    )
 
 
 def _cross(a, b):
@@ -129,16 +142,9 @@ class NumpyModel:
 
     def rhs_euler(self, x, u, medium):
         """``x_dot`` of the 12-state Euler form."""
-        phi, theta, psi = x[3], x[4], x[5]
-        cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
-                                  math.cos(psi), math.sin(psi))
-        R = np.array(
-            [
-                [cp * ct, cp * st * sf - sp * cf, sp * sf + cp * cf * st],
-                [sp * ct, sp * st * sf + cp * cf, -cp * sf + sp * cf * st],
-                [-st, ct * sf, ct * cf],
-            ]
-        )
+        phi, theta = x[3], x[4]
+        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+        R = rot_zyx(phi, theta, x[5])
         T = np.array([[1, sf * st / ct, cf * st / ct], [0, cf, -sf], [0, sf / ct, cf / ct]])
         nu = np.asarray(x[6:12], dtype=float)
         acc = self.nu_dot(nu, R[2], u[4], u[0:4], u[5:11], medium)
