@@ -95,8 +95,9 @@ def standard_mission() -> Mission:
         Waypoint(13.0, (6.0, 0.0, -1.5), 30 * deg, dn),  # plunge through the surface (1 m/s)
         Waypoint(16.0, (6.0, 0.0, 0.6), 30 * deg, dn),  # dive
         Waypoint(27.0, (6.0, 0.0, 1.5), 30 * deg, dn),  # underwater translation
-        Waypoint(37.0, (6.3, 0.2, 1.5), 30 * deg, dn, -HALF_PI),  # yaw turn, tilt to -pi/2
-        Waypoint(45.0, (6.3, 0.2, 1.5), 120 * deg, -HALF_PI, -math.pi / 6),  # tilt sweep at station
+        Waypoint(37.0, (6.3, 0.2, 1.5), 30 * deg, dn),  # yaw turn
+        Waypoint(45.0, (6.3, 0.2, 1.5), 120 * deg, dn, -HALF_PI),  # tilt sweep at station
+        Waypoint(48.5, (6.3, 0.2, 1.5), 120 * deg, -HALF_PI, -math.pi / 6),
         Waypoint(52.0, (6.3, 0.2, 1.5), 120 * deg, up),  # rise
         Waypoint(58.0, (6.3, 0.2, 0.8), 120 * deg, dn),  # deeper dive
         Waypoint(64.0, (6.3, 0.2, 2.0), 120 * deg, up),  # ascent to the surface
@@ -118,8 +119,12 @@ def _cross(a, b):
 
 #: The motor patterns of the rows Z, K, M, N of B_k(beta) (Section II: e_z, e_phi, e_theta, e_psi).
 PATTERNS = np.array([[1, 1, 1, 1], [-1, 1, 1, -1], [-1, 1, -1, 1], [1, 1, -1, -1]], dtype=float)
-AUTHORITY_FLOOR = 0.15  # share of a row's reference coefficient below which the row is dropped
-AUTHORITY_FULL = 0.3  # share from which the row is used in full (linear in between)
+# Share of a row's reference coefficient below which the row is dropped, and from which it is
+# used in full (linear in between), rows Z, K, M, N. The roll and pitch patterns are also the
+# sway and surge patterns: used weakly they would mostly push sideways. The yaw pattern has no
+# side force, so it is used down to a small authority (at beta = -pi/2 in water it has 10%).
+AUTHORITY_FLOOR = np.array([0.15, 0.15, 0.15, 0.03])
+AUTHORITY_FULL = np.array([0.3, 0.3, 0.3, 0.06])
 
 
 def _row_coefficients(B):
@@ -127,30 +132,32 @@ def _row_coefficients(B):
     return np.einsum("ij,ij->i", B[[2, 3, 4, 5], :], PATTERNS) / 4.0
 
 
-def _allocate(coef, ref, wrench, u_max):
+def _allocate(coef, ref, wrench, u_max, yaw_first=False):
     """Motor inputs ``u_i = omega_i^2`` in ``[0, u_max]`` for ``wrench = [Z, K, M, N]``.
 
     The rows are multiples ``coef`` of orthogonal patterns, so each part is found alone. A row
     with little authority at this beta (the rows K, M, N vanish at some tilts, Z at beta = 0)
     is faded out below AUTHORITY_FULL of its reference and dropped below AUTHORITY_FLOOR:
-    asking it for a moment would only give the side forces of its pattern. Where a
-    motor would reverse, yaw gives way first, then the collective rises so the roll-pitch
-    moment is kept (attitude before depth); at the upper limit all is scaled down together.
+    asking it for a moment would only give the side forces of its pattern.
+
+    Where a motor would reverse, the collective rises just enough to keep the roll-pitch
+    moment. Yaw then gets the largest share that keeps every motor in range (in air, where
+    the collective holds the altitude and yaw authority is small), or the collective rises for
+    it too (``yaw_first``, under water, where a short extra push is damped out). Everything is
+    continuous in the inputs; at the upper limit all is scaled down together.
     """
     share = np.abs(coef) / ref
     weight = np.clip((share - AUTHORITY_FLOOR) / (AUTHORITY_FULL - AUTHORITY_FLOOR), 0.0, 1.0)
     gain = np.divide(weight, coef, out=np.zeros(4), where=weight > 0)
     parts = PATTERNS * (gain * np.asarray(wrench))[:, None] / 4.0
     c, rp, yaw = parts[0], parts[1] + parts[2], parts[3]
-    u = c + rp + yaw
-    if u.min() < 0:
-        base = c + rp
-        neg = yaw < 0
-        if base.min() >= 0 and neg.any():
-            yaw = yaw * min(1.0, max(0.0, float(np.min(base[neg] / -yaw[neg]))))
-        u = c + rp + yaw
-        if u.min() < 0:
-            u = u - u.min()
+    if yaw_first:
+        rp = rp + yaw
+        yaw = np.zeros(4)
+    base = c + max(0.0, -float((c + rp).min())) + rp
+    neg = yaw < 0
+    s = 1.0 if not neg.any() else min(1.0, float(np.min(base[neg] / -yaw[neg])))
+    u = base + max(0.0, s) * yaw
     if u.max() > u_max:
         u = u * (u_max / u.max())
     return np.clip(u, 0.0, u_max)
@@ -167,16 +174,21 @@ class Gains:
     max_tilt: float
     ki_pos: float  # integral gain (1/s^3)
     i_max: float  # bound of the force the integral may add (N)
+    f_vertical_min: float  # floor of the vertical force used to choose the tilt (N)
+    horizontal: float  # share of the position gains applied horizontally
 
 
 BETA_RATE = 3.0  # rad/s, the fastest tilt command (a servo's speed)
-MIRROR_DWELL = 1.0  # s, the shortest time between two mirrorings of the wet tilt
+MIRROR_FORCE = 0.25  # N, the opposing vertical force that mirrors the wet tilt
+MIRROR_DWELL = 2.0  # s, the shortest time between two mirrorings of the wet tilt
 TRANSITION_CAP = 400.0  # rad/s, dry propellers pushing the wet body down (about 0.5 N)
 ENTRY_IDLE = 30.0  # rad/s, the speed at which the propellers touch the water (2 N once wet)
 PLUNGE_SPEED = 0.15  # m/s, sinking faster than this the vehicle coasts into the water
 ENTRY_MARGIN = 0.0003  # m, the least distance before z_delta at which the propellers idle
-AIR_GAINS = Gains(1.2, 0.9, 4.0, 0.8, math.radians(30), 0.3, 2.0)
-WET_GAINS = Gains(1.2, 1.0, 2.0, 0.9, math.radians(35), 0.4, 0.5)
+AIR_GAINS = Gains(1.2, 0.9, 4.0, 0.8, math.radians(30), 0.3, 2.0, 3.0, 1.0)
+# under water the collective can only push sideways by tilting against a small net buoyancy:
+# horizontal position is held loosely, with small tilts
+WET_GAINS = Gains(1.2, 1.0, 2.0, 0.9, math.radians(15), 0.4, 0.5, 0.3, 0.25)
 
 
 class Controller:
@@ -245,9 +257,9 @@ class Controller:
     def _wet_tilt(self, t: float, preferred: float, f_down: float) -> float:
         """The wet tilt: the preferred magnitude, with the sign that pushes the way the vertical
         force is needed (down for beta < 0). The sign follows the preferred one unless the force
-        needed opposes it by more than 0.15 N, and changes at most once per MIRROR_DWELL."""
+        needed opposes it by more than MIRROR_FORCE, and changes at most once per MIRROR_DWELL."""
         want = 1.0 if preferred >= 0 else -1.0
-        needed = 0.0 if abs(f_down) < 0.15 else (-1.0 if f_down > 0 else 1.0)  # -1: push down
+        needed = 0.0 if abs(f_down) < MIRROR_FORCE else (-1.0 if f_down > 0 else 1.0)  # -1: push down
         target = needed if needed != 0.0 else (want if self._sign is None else self._sign)
         if self._sign is None or (target != self._sign and t - self._mirror_since >= MIRROR_DWELL):
             self._sign = target
@@ -300,6 +312,7 @@ class Controller:
         bound = gains.i_max / mass
         self._integral = np.clip(self._integral + gains.ki_pos * (p_ref - pos) * dt, -bound, bound)
         a_cmd = kp * (p_ref - pos) + kd * (v_ref - v_e) + self._integral
+        a_cmd[0:2] *= gains.horizontal
         net_weight = P.G - (P["B"] if wet else 0.0)
         F = mass * a_cmd - net_weight * e3
         if wet:
@@ -307,16 +320,18 @@ class Controller:
         beta = self._slew(self._wet_tilt(t, beta_pref, F[2]) if wet else HALF_PI, dt)
         coef, M, dz = self._plant_at(beta, medium)
 
-        # the collective thrust acts along -sign(sin beta) b3: choose b3 so it points along F
+        # the collective thrust acts along -sign(sin beta) b3: tilt b3 towards the horizontal
+        # part of the force needed, by atan(horizontal / vertical), the vertical part floored at
+        # gains.f_vertical_min so the tilt stays continuous when little vertical force is needed
         sgn = 1.0 if beta < 0 else -1.0
         collective_ok = abs(math.sin(beta)) > 0.2
-        b3_d = sgn * F / max(math.sqrt(F @ F), 1e-9)
-        if not collective_ok or b3_d[2] <= 0.0:
+        d = sgn * F
+        h = math.hypot(d[0], d[1])
+        if not collective_ok or h < 1e-12:
             b3_d = e3
-        elif b3_d[2] < math.cos(gains.max_tilt):
-            h = np.array([b3_d[0], b3_d[1], 0.0])
-            h /= max(math.sqrt(h @ h), 1e-12)
-            b3_d = math.cos(gains.max_tilt) * e3 + math.sin(gains.max_tilt) * h
+        else:
+            tilt = min(math.atan2(h, max(d[2], gains.f_vertical_min)), gains.max_tilt)
+            b3_d = np.array([math.sin(tilt) * d[0] / h, math.sin(tilt) * d[1] / h, math.cos(tilt)])
         b1c = np.array([math.cos(psi_ref), math.sin(psi_ref), 0.0])
         b2_d = _cross(b3_d, b1c)
         b2_d /= max(math.sqrt(b2_d @ b2_d), 1e-12)
@@ -335,5 +350,5 @@ class Controller:
             moment -= P.G * dz * np.array([-down_b[1], down_b[0], 0.0])
 
         u = _allocate(coef, self._reference_coefficients(medium), [z_force, *moment],
-                      self._omega_cap(medium, pos[2], p_ref[2], v_e[2]) ** 2)
+                      self._omega_cap(medium, pos[2], p_ref[2], v_e[2]) ** 2, yaw_first=wet)
         return np.concatenate([np.sqrt(u), [beta]])

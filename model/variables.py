@@ -231,7 +231,8 @@ _RATE = "body-frame angular velocity"
 
 # fmt: off
 #: Metadata of the model's signals, by model name. VRs: outputs 1101.., local states 1201..,
-#: derivatives 1301.., initial-state parameters 1401.., inputs 1001..
+#: derivatives 1301.., initial-state parameters 1401.., inputs 1001.. Rows of signals a model
+#: does not have (the plant's lags) are simply not used.
 SIGNALS: tuple[Signal, ...] = (
     # outputs (and the states of the same name)
     _sig("x", "x", 1101, "m", 1.0, f"north {_POS}", der_vr=1301, start_vr=1401),
@@ -251,6 +252,12 @@ SIGNALS: tuple[Signal, ...] = (
     _sig("qx", "qx", 1202, "1", 1.0, "attitude quaternion, x part", der_vr=1305),
     _sig("qy", "qy", 1203, "1", 1.0, "attitude quaternion, y part", der_vr=1306),
     _sig("qz", "qz", 1204, "1", 1.0, "attitude quaternion, z part", der_vr=1307),
+    # states of the truth plant (model.effects): motor and servo lags
+    _sig("Omega1", "Omega[1]", 1205, "rad/s", 1000.0, "actual speed of motor 1 (first-order lag)", der_vr=1314, start_vr=1413),
+    _sig("Omega2", "Omega[2]", 1206, "rad/s", 1000.0, "actual speed of motor 2", der_vr=1315, start_vr=1414),
+    _sig("Omega3", "Omega[3]", 1207, "rad/s", 1000.0, "actual speed of motor 3", der_vr=1316, start_vr=1415),
+    _sig("Omega4", "Omega[4]", 1208, "rad/s", 1000.0, "actual speed of motor 4", der_vr=1317, start_vr=1416),
+    _sig("beta_a", "beta_a", 1209, "rad", 1.0, "actual tilt angle (servo lag)", der_vr=1318, start_vr=1417),
     # inputs
     _sig("omega1", "omega[1]", 1001, "rad/s", 1000.0, "motor 1 (front right) speed, signed: thrust goes with omega|omega|"),
     _sig("omega2", "omega[2]", 1002, "rad/s", 1000.0, "motor 2 (rear left) speed, signed"),
@@ -274,7 +281,7 @@ SOLVER_SETTINGS: tuple[Setting, ...] = (
             "co-simulation: absolute tolerance, multiplied by each state's nominal"),
     Setting("MAX_STEP", "solver.max_step", 1503, 0.0, "s", "nonnegative",
             "co-simulation: largest internal step (0: no limit but the communication step)"),
-    Setting("EVENT_TOL", "solver.event_tol", 1504, 1e-10, "s", "positive",
+    Setting("EVENT_TOL", "solver.event_tol", 1504, 1e-12, "s", "positive",
             "co-simulation: width of the time bracket to which a depth crossing is located"),
 )
 # fmt: on
@@ -287,7 +294,7 @@ DISCRETE_OUTPUTS: tuple[tuple[str, str, int, str, str, str, str], ...] = (
     ("t_switch", "t_switch", 1603, "Real", "output", "s",
      "time of the latest medium change (start time until the first); co-simulation locates it inside a step"),
     ("n_rhs", "solver.n_rhs", 1604, "Real", "local", "1",
-     "number of right-hand side evaluations since instantiation (a count, for benchmarks)"),
+     "number of right-hand side evaluations since instantiation or reset (a count, for benchmarks)"),
 )
 
 _BY_MODEL_NAME = {s.model_name: s for s in SIGNALS}
@@ -355,7 +362,7 @@ def build_table(
         s = _signal(n, "start signal", sig)
         if s.start_vr is None:
             raise VariableTableError(f"signal {n!r} is listed as having a start parameter but its start_vr is None")
-        rows.append(Variable(f"{s.fmu_name}_start", s.start_vr, "Real", "parameter", "fixed", "exact", s.unit,
+        rows.append(Variable(_start_name(s.fmu_name), s.start_vr, "Real", "parameter", "fixed", "exact", s.unit,
                              s.start, None, f"initial value of {s.fmu_name}: {s.description}", "start", i,
                              source="initial state", latex=f"{s.fmu_name}_0"))
     for i, st in enumerate(settings):
@@ -391,6 +398,14 @@ def build_table(
     _check_unique(rows)
     return VariableTable(tuple(rows), tuple(states), tuple(inputs), tuple(outputs), tuple(starts),
                          tuple(p.name for p in params), tuple(settings), tuple(nominals))
+
+
+def _start_name(fmu_name: str) -> str:
+    """``x_start``; for an array element ``Omega[1]``: ``Omega_start[1]``."""
+    if fmu_name.endswith("]") and "[" in fmu_name:
+        base, _, index = fmu_name.partition("[")
+        return f"{base}_start[{index}"
+    return f"{fmu_name}_start"
 
 
 def _rate_unit(unit: str) -> str:

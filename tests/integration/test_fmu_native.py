@@ -1,0 +1,50 @@
+"""C harnesses against the FMU's library: a randomised call sequence and instantiate/free cycles
+under valgrind (memcheck), and four threads against four serial runs."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+
+import pytest
+from conftest import HARNESS, compile_c, link_fmu
+
+VALGRIND = ["valgrind", "-q", "--error-exitcode=99", "--leak-check=full", "--show-leak-kinds=all",
+            "--errors-for-leak-kinds=definite,indirect,possible"]
+
+
+@pytest.fixture(scope="module")
+def stress(fmu_dir, fmu_lib, tmp_path_factory):
+    out = tmp_path_factory.mktemp("harness") / "stress"
+    return compile_c([HARNESS / "stress.c"], out, fmu_dir / "sources", link_fmu(fmu_lib), flags=("-O1", "-g"))
+
+
+def test_valgrind_is_available():
+    assert shutil.which("valgrind"), "valgrind is required (.ci/run installs it)"
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_random_call_sequence_under_valgrind(stress, seed):
+    # 12,000 random calls each (valid and invalid, any order, both interfaces): no invalid
+    # access, no uninitialised read, no leak; every Error/Discard logged (checked by the harness)
+    proc = subprocess.run([*VALGRIND, str(stress), "random", "12000", str(seed)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "12000 calls" in proc.stdout and "0 failed checks" in proc.stdout
+    ok = int(proc.stdout.split("OK ")[1].split(",")[0])
+    assert ok > 1000  # the sequence gets past the errors: it reaches running states
+
+
+def test_thousand_instantiate_free_cycles_leak_nothing(stress):
+    proc = subprocess.run([*VALGRIND, str(stress), "cycles", "1000"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "cycles: 1000" in proc.stdout
+
+
+def test_four_threads_equal_four_serial_runs(fmu_dir, fmu_lib, tmp_path):
+    exe = compile_c([HARNESS / "threads.c"], tmp_path / "threads", fmu_dir / "sources", [*link_fmu(fmu_lib), "-pthread"])
+    proc = subprocess.run([str(exe), "3000"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.startswith("identical")
+    switches = int(proc.stdout.split(",")[1].split()[0])
+    assert switches > 0  # the runs cross the surface

@@ -1,0 +1,85 @@
+"""The one variable table: CONTRACTS names, explicit value references, errors, units, docs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from fmu_build.describe import UnitError, base_units
+from fmu_build.docs import docs_are_current
+from fmu_build.spec import default_spec
+from model import parameters, system
+from model.variables import SIGNALS, VariableTableError, build_table
+
+ROOT = Path(__file__).resolve().parents[2]
+TABLE_I = ("m", "m_p", "l", "d_0", "z_bf", "z_bp", "z_gf", "z_gp", "z_t", "B", "V_p", "V_f", "K_0T", "K_0M",
+           "K_1T", "K_1M", "X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r", "X_udot", "Y_vdot", "Z_wdot", "K_pdot",
+           "M_qdot", "N_rdot", "I_xxf", "I_yyf", "I_zzf", "I_xxp", "I_yyp", "I_zzp")
+EULER = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+
+
+@pytest.fixture(scope="module")
+def table():
+    return default_spec().table
+
+
+def test_contract_names(table):
+    names = {v.name: v for v in table.variables}
+    for i in range(1, 5):
+        assert names[f"omega[{i}]"].causality == "input" and names[f"omega[{i}]"].unit == "rad/s"
+    for i in range(1, 7):
+        assert names[f"tau_ext[{i}]"].causality == "input"
+    assert names["beta"].causality == "input" and names["beta"].unit == "rad"
+    for n in EULER:
+        assert names[n].causality == "output" and names[n].type == "Real"
+        assert names[f"{n}_start"].causality == "parameter"
+    assert names["medium"].causality == "output" and names["medium"].type == "Integer"
+    for n in TABLE_I + ("g", "z_delta", "z_hyst"):
+        assert names[n].causality == "parameter" and names[n].variability == "tunable", n
+    assert {"phi_start", "theta_start", "psi_start"} <= set(names)
+    assert names["phi_start"].unit == "rad"
+
+
+def test_value_references_are_explicit_and_unique(table):
+    by_row = {p.name: p.vr for p in parameters.TABLE}
+    for v in table.of_kind("param"):
+        assert v.vr == by_row[v.name]  # the parameter table's VR, not a position
+    keys = [(v.type, v.vr) for v in table.variables]
+    assert len(keys) == len(set(keys))
+    sig = {s.model_name: s.vr for s in SIGNALS}
+    assert table["omega[1]"].vr == sig["omega1"] and table["x"].vr == sig["x"]
+
+
+def test_states_map_to_outputs_or_locals(table):
+    assert table.states == system.STATES_QUAT
+    assert table["x"].state == 0 and table["qw"].kind == "state" and table["qw"].causality == "local"
+    for i, name in enumerate(system.STATES_QUAT):
+        assert table.derivative_variable(i).name == f"der({name})"
+        assert table.state_variable(i).name == name
+
+
+def test_missing_signal_row_names_it():
+    with pytest.raises(VariableTableError, match="state 'omega_m9'.*SIGNALS"):
+        build_table(states=system.STATES_QUAT + ("omega_m9",))
+
+
+def test_duplicate_value_reference_is_rejected():
+    rows = list(parameters.TABLE)
+    rows.append(parameters.Param("dup", 1.0, "m", "a duplicate", "test", "any", rows[0].vr))
+    with pytest.raises(VariableTableError, match=f"value reference {rows[0].vr}"):
+        build_table(params=rows)
+
+
+def test_unit_parser():
+    assert base_units("kg.m2/s") == {"kg": 1, "m": 2, "s": -1}
+    assert base_units("N.m.s2") == {"kg": 1, "m": 2}
+    assert base_units("rad/s2") == {"rad": 1, "s": -2}
+    assert base_units("1") == {} and base_units("1/s") == {"s": -1}
+    with pytest.raises(UnitError, match="furlong"):
+        base_units("furlong/s")
+
+
+def test_docs_table_is_current():
+    # regenerate with: alioth build-fmu --docs docs/fmu.md
+    assert docs_are_current(ROOT / "docs" / "fmu.md")
