@@ -77,6 +77,11 @@ def fly_fmu(fmu, mission=None, controller=None, dt: float = 0.01, duration: floa
     Returns
     -------
     FmuFlight
+
+    Notes
+    -----
+    The first command is set during initialisation (before ``fmi2ExitInitializationMode``),
+    so the FMU's motor and servo states start at it (``lags_start_at_inputs``).
     """
     import shutil
 
@@ -103,8 +108,6 @@ def fly_fmu(fmu, mission=None, controller=None, dt: float = 0.01, duration: floa
         start = {f"{name}_start": value for name, value in zip(OUTPUTS, mission.initial_state)}
         start.update(start_values or {})
         slave.setReal([vr[k] for k in start], [float(v) for v in start.values()])
-        slave.enterInitializationMode()
-        slave.exitInitializationMode()
         out = [vr[name] for name in OUTPUTS]
         inputs = [vr[f"omega[{i}]"] for i in range(1, 5)] + [vr["beta"]]
         med = [vr["medium"]]
@@ -113,10 +116,17 @@ def fly_fmu(fmu, mission=None, controller=None, dt: float = 0.01, duration: floa
         medium = np.empty(n + 1, dtype=int)
         commands = np.empty((n + 1, len(COMMANDS)))
         switches = []
+        # the first command is an input of the initialisation (the FMU's motor and servo
+        # states start at it unless lags_start_at_inputs = 0)
+        slave.enterInitializationMode()
         y[0] = slave.getReal(out)
         medium[0] = slave.getInteger(med)[0]
+        commands[0] = controller(t[0], y[0], int(medium[0]))
+        slave.setReal(inputs, list(commands[0]))
+        slave.exitInitializationMode()
         for k in range(n):
-            commands[k] = controller(t[k], y[k], int(medium[k]))
+            if k > 0:
+                commands[k] = controller(t[k], y[k], int(medium[k]))
             if before_step is not None:
                 before_step()
             slave.setReal(inputs, list(commands[k]))

@@ -7,8 +7,13 @@
   the master's calls, is subtracted). Median of 3 flights. Also: the rhs evaluations, the raw
   rhs cost (generated C, timed in a loop), the floor (evaluations times cost, the baseline; the
   ratio is value / floor), the attitude and position error against the tight reference
-  (scipy DOP853, rtol 1e-10, controller in the loop), and the same flight replayed in a C
-  master (warm caches: the FMU's cost without the Python around it).
+  (scipy DOP853, rtol 1e-10, controller in the loop, on the paper's 13-state rhs), and the same flight replayed in a C
+  master (warm caches: the FMU's cost without the Python around it). Measured with the
+  default FMU: every unmodelled effect off, so the FMU integrates its fast variant (the
+  paper's model on 13 of its 18 states).
+* ``fmu_inside_effects_ms`` (informational, no target): the same flight with
+  ``TRUTH["quadratic_damping"]`` switched on through the FMU's parameters (the FMU then
+  integrates the full plant, 18 states); its rhs evaluations and raw rhs cost.
 * ``fmu_fmpy_share``: ``fmpy.simulate_fmu`` over the same 100 s at 10 ms output interval, the
   mission's commands as input signal: share of its wall time spent inside the FMU (median of 3).
 * ``fmu_build_s``: code generation and compilation of the FMU.
@@ -39,7 +44,8 @@ def _compile(sources, out, include, libs=()):
 
 
 def _row(name, value, unit, target, meets, baseline=None, ratio=None, **extra):
-    return {"name": name, "value": value, "unit": unit, "target": target, "meets": bool(meets),
+    return {"name": name, "value": value, "unit": unit, "target": target,
+            "meets": None if meets is None else bool(meets),
             "baseline": baseline, "ratio": ratio, **extra}
 
 
@@ -51,7 +57,8 @@ def run() -> list[dict]:
     from fmu_build.package import build_fmu
     from fmu_build.profile import Shim, profiled_copy
     from fmu_build.reference import simulate_reference
-    from fmu_build.spec import default_spec
+    from fmu_build.spec import paper_spec
+    from model.effects import TRUTH
     from model.parameters import Parameters
 
     rows = []
@@ -74,7 +81,7 @@ def run() -> list[dict]:
             inside.append(shim.inside_s * 1e3)
         inside_ms = statistics.median(inside)
 
-        spec = default_spec()
+        spec = paper_spec()  # the reference of the effects-off flight: the paper's model itself
         p = [v.start for v in spec.table.of_kind("param")]
         controller = Controller(Parameters(), mission)
         controller.reset()
@@ -84,8 +91,9 @@ def run() -> list[dict]:
 
         sources = plain / "sources"
         timing = _compile([HARNESS / "rhs_timing.c", sources / "casadi_unit.c"], tmp / "rhs_timing", sources)
-        rhs_ns = [float(v) for v in subprocess.run([str(timing), "300000"], capture_output=True, text=True,
-                                                   check=True).stdout.split()[1:]]
+        lines = subprocess.run([str(timing), "300000"], capture_output=True, text=True, check=True).stdout.splitlines()
+        rhs_ns = [float(v) for v in lines[0].split()[1:]]  # variant 0: the paper's model
+        rhs_ns_plant = [float(v) for v in lines[-1].split()[1:]]  # the last variant: the full plant
         # the floor weighs each medium's cost by the share of the flight spent in it
         share = np.bincount(flight.medium, minlength=len(rhs_ns))[: len(rhs_ns)] / len(flight.medium)
         rhs_cost = float(np.dot(share, rhs_ns))
@@ -106,6 +114,25 @@ def run() -> list[dict]:
             runs_ms=inside, min_ms=min(inside), load_avg=os.getloadavg()[0], rhs_evals=flight.n_rhs, rhs_ns=rhs_cost, rhs_ns_per_medium=rhs_ns,
             attitude_error_rad=att, position_error_m=pos, realtime_factor=mission.duration / (inside_ms * 1e-3),
             warm_replay_ms=warm_ms, replay_identical=same, fmi_calls_per_step=4,
+        ))
+
+        effect = dict(TRUTH["quadratic_damping"])
+        inside_fx, flight_fx = [], None
+        for _ in range(3):
+            shim.reset()
+            flight_fx = fly_fmu(report.path, mission, unzipped=str(tmp / "profiled"), before_step=shim.null,
+                                start_values=effect)
+            inside_fx.append(shim.inside_s * 1e3)
+        fx_ms = statistics.median(inside_fx)
+        n_media = len(rhs_ns_plant)
+        share_fx = np.bincount(flight_fx.medium, minlength=n_media)[:n_media] / len(flight_fx.medium)
+        rhs_cost_fx = float(np.dot(share_fx, rhs_ns_plant))
+        floor_fx = flight_fx.n_rhs * rhs_cost_fx * 1e-6
+        rows.append(_row(
+            "fmu_inside_effects_ms", fx_ms, "ms", None, None, floor_fx, fx_ms / floor_fx,
+            runs_ms=inside_fx, min_ms=min(inside_fx), load_avg=os.getloadavg()[0], effect="quadratic_damping",
+            params=effect, rhs_evals=flight_fx.n_rhs, rhs_ns=rhs_cost_fx, rhs_ns_per_medium=rhs_ns_plant,
+            vs_effects_off=fx_ms / inside_ms,
         ))
 
         signal = np.zeros(len(flight.t), dtype=[("time", float)] + [(f"omega[{i}]", float) for i in range(1, 5)]

@@ -53,7 +53,7 @@ CS_CAPABILITIES = {
 KIND_CODES = {
     "param": "KIND_PARAM", "start": "KIND_START", "solver": "KIND_SOLVER", "input": "KIND_INPUT",
     "output": "KIND_OUTPUT", "state": "KIND_STATE", "derivative": "KIND_DERIVATIVE", "medium": "KIND_MEDIUM",
-    "n_switch": "KIND_N_SWITCH", "t_switch": "KIND_T_SWITCH", "n_rhs": "KIND_N_RHS",
+    "n_switch": "KIND_N_SWITCH", "t_switch": "KIND_T_SWITCH", "n_rhs": "KIND_N_RHS", "variant": "KIND_VARIANT",
 }
 CAUSALITY_CODES = {"parameter": "CAUS_PARAMETER", "input": "CAUS_INPUT", "output": "CAUS_OUTPUT", "local": "CAUS_LOCAL"}
 VARIABILITY_CODES = {"fixed": "VARI_FIXED", "tunable": "VARI_TUNABLE", "discrete": "VARI_DISCRETE",
@@ -258,6 +258,7 @@ def vars_header(spec: ModelSpec, code: GeneratedCode, guid: str) -> str:
         lines.append(f"#define MODEL_{key}_ALLOC {max(1, value)}")
     lines += [
         f"#define MODEL_NMEDIA {spec.n_media}",
+        f"#define MODEL_NVARIANTS {len(spec.variants)}",
         f"#define MODEL_NVARS {len(t.variables)}",
         f"#define MODEL_SZ_ARG {max(1, code.work['sz_arg'])}",
         f"#define MODEL_SZ_RES {max(1, code.work['sz_res'])}",
@@ -309,10 +310,22 @@ def table_header(spec: ModelSpec, code: GeneratedCode) -> str:
     lines.append(_c_array("MODEL_U_DEFAULT", [v.start for v in t.of_kind("input")], "MODEL_NU_ALLOC"))
     lines.append(_c_array("MODEL_X_NOMINAL", list(t.nominals), "MODEL_NX_ALLOC"))
     lines.append("")
+    nv = len(spec.variants)
     for kind in ("rhs", "prep", "stage"):
-        names = [name for name in code.names if name.startswith(f"gen_{kind}_m")]
-        if len(names) != spec.n_media:
-            raise ValueError(f"expected {spec.n_media} per-medium {kind} functions but the generated code has {len(names)}")
-        lines.append(f"#define MODEL_{kind.upper()}_FUNCTIONS {{{', '.join(names)}}}")
+        rows = []
+        for j in range(nv):
+            names = [name for name in code.names if name.startswith(f"gen_{kind}_v{j}_m")]
+            if len(names) != spec.n_media:
+                raise ValueError(f"expected {spec.n_media} per-medium {kind} functions of variant {j} but the generated "
+                                 f"code has {len(names)}")
+            rows.append("{" + ", ".join(names) + "}")
+        lines.append(f"#define MODEL_{kind.upper()}_FUNCTIONS {{{', '.join(rows)}}}")
+    jvp = [f"gen_rhs_jvp_v{j}" for j in range(nv)]
+    missing = [name for name in jvp if name not in code.names]
+    if missing or len(code.active) != nv:
+        raise ValueError(f"the generated code lacks {missing or 'the active-state counts'} for {nv} variants")
+    lines.append(f"#define MODEL_RHS_JVP_FUNCTIONS {{{', '.join(jvp)}}}")
+    lines.append("/* per variant: the states it integrates, 0 .. n - 1 (the others are frozen) */")
+    lines.append(f"#define MODEL_ACTIVE_STATES {{{', '.join(str(a) for a in code.active)}}}")
     lines += ["", "#endif", ""]
     return "\n".join(lines)

@@ -135,11 +135,14 @@ def simulate_reference(spec: ModelSpec, p, start, inputs, dt: float, t0: float =
     p : array_like
         Parameters (in the order of the spec's ``p``).
     start : array_like
-        The start vector ``s`` (``x_start`` ...).
+        The start vector ``s`` (``x_start`` ...), or its first elements (the others at their
+        defaults in the spec's table, e.g. the 12 Euler-form starts of a plant spec).
     inputs : array_like (N, nu) or callable
         Inputs of each communication interval, or ``inputs(t, y, medium) -> u`` evaluated at
         the start of each interval on the reference's own outputs (a controller in the loop;
-        a shorter ``u`` fills the first inputs, the rest are 0).
+        a shorter ``u`` fills the first inputs, the rest are 0). The first interval's inputs
+        are also those of the initial state (``initial_state(s, p, u)``), as in an FMU whose
+        master sets them during initialisation.
     dt : float
         Communication step (s).
     n_steps : int, optional
@@ -155,9 +158,11 @@ def simulate_reference(spec: ModelSpec, p, start, inputs, dt: float, t0: float =
     ReferenceResult
     """
     model = CompiledModel(spec, p)
-    x = np.asarray(spec.initial_state(start, model.p), dtype=float).ravel()
-    medium = model.next_medium(0, x)
-    ts, xs, media, switches = [t0], [x.copy()], [medium], []
+    s_default = np.array([v.start for v in spec.table.of_kind("start")], dtype=float)
+    given = np.asarray(start, dtype=float).ravel()
+    if len(given) > len(s_default):
+        raise ValueError(f"simulate_reference: expected at most {len(s_default)} start values but got {len(given)}")
+    start = np.concatenate([given, s_default[len(given):]])
     if callable(inputs):
         if n_steps is None:
             raise ValueError("simulate_reference: n_steps is required with a callable inputs")
@@ -165,15 +170,29 @@ def simulate_reference(spec: ModelSpec, p, start, inputs, dt: float, t0: float =
     else:
         table = np.atleast_2d(np.asarray(inputs, dtype=float))
         n_steps = len(table) if n_steps is None else n_steps
+
+    def initial(u):
+        x0 = np.asarray(spec.initial_state(start, model.p, u), dtype=float).ravel()
+        return x0, model.next_medium(0, x0)
+
+    def command(k, t, x, medium):
+        if table is not None:
+            return table[k]
+        y = np.asarray(spec.outputs(x, np.zeros(model.nu), model.p), dtype=float).ravel()
+        u = np.zeros(model.nu)
+        cmd = np.asarray(controller(t, y, medium), dtype=float).ravel()
+        u[: len(cmd)] = cmd
+        return u
+
+    # the first inputs are given during initialisation (as fmpy and fly_fmu do): states that
+    # start at the inputs start at these (the outputs there do not depend on such states)
+    x, medium = initial(np.zeros(model.nu))
+    u_first = command(0, t0, x, medium) if n_steps > 0 else np.zeros(model.nu)
+    x, medium = initial(u_first)
+    ts, xs, media, switches = [t0], [x.copy()], [medium], []
     for k in range(n_steps):
         a, t1 = t0 + k * dt, t0 + (k + 1) * dt
-        if table is not None:
-            u = table[k]
-        else:
-            y = np.asarray(spec.outputs(x, np.zeros(model.nu), model.p), dtype=float).ravel()
-            u = np.zeros(model.nu)
-            cmd = np.asarray(controller(a, y, medium), dtype=float).ravel()
-            u[: len(cmd)] = cmd
+        u = u_first if k == 0 else command(k, a, x, medium)
         while True:
             model.set_inputs(u, medium)
             sol = solve_ivp(model.rhs, (a, t1), x, method="DOP853", rtol=rtol, atol=atol, dense_output=True)

@@ -13,22 +13,35 @@ Function            signature                                 what
 ``outputs``         x, u, p -> y(ny)                          continuous outputs
 ``indicators``      x, p -> ind(nz)                           event indicators
 ``next_medium``     medium, x, p -> medium                    the switching logic
-``initial_state``   s(ns), p -> x0(nx)                        state from ``*_start``
+``initial_state``   s(ns), p, u -> x0(nx)                     state from ``*_start`` (and the
+                                                              inputs at initialisation)
+``variants[j]``     as ``rhs``                                cheaper forms of ``rhs``, each
+                                                              equal to it where selected
+``selector``        p -> j                                    which variant the parameters
+                                                              call for
 ==================  ========================================  ==============================
+
+Variants: the FMU integrates (and differentiates) ``variants[selector(p)]``, re-selected
+whenever a parameter changes. The standard FMU (:func:`default_spec`) has two: the paper's
+model embedded in the plant's 18 states (its 13 derivatives and 5 zeros), chosen while every
+unmodelled effect is off, and the full truth plant of :mod:`model.effects`. The C code knows
+only "variant j": no effect names.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Mapping, Sequence
 
 import casadi as ca
+import numpy as np
 
 from model import effects, functions, parameters, system
 from model.frames import euler_to_quat
-from model.variables import SIGNALS, VariableTable, build_table
+from model.variables import DEFAULT_STARTS, LAG_INPUTS, SIGNALS, START_OPTIONS, StartOption, VariableTable, build_table
 
-__all__ = ["ModelSpec", "SpecError", "build_spec", "default_spec", "plant_spec", "euler_initial_state",
-           "used_parameters"]
+__all__ = ["ModelSpec", "SpecError", "build_spec", "default_spec", "paper_spec", "plant_spec",
+           "euler_initial_state", "used_parameters", "default_selector"]
 
 
 class SpecError(ValueError):
@@ -51,6 +64,11 @@ class ModelSpec:
         See the module table.
     n_media : int
         Number of media codes ``0 .. n_media - 1``.
+    rhs_variants : tuple of casadi.Function
+        Right-hand sides in the signature of ``rhs``, each equal to ``rhs`` wherever the
+        selector picks it (empty: ``rhs`` alone). See :attr:`variants`.
+    selector : casadi.Function or None
+        ``p -> j``, the index of the variant to integrate (None: always 0).
     """
 
     identifier: str
@@ -62,6 +80,21 @@ class ModelSpec:
     next_medium: ca.Function
     initial_state: ca.Function
     n_media: int = 3
+    rhs_variants: tuple = ()
+    selector: ca.Function | None = None
+
+    @property
+    def variants(self) -> tuple:
+        """The right-hand sides the FMU chooses from (``(rhs,)`` without variants)."""
+        return tuple(self.rhs_variants) or (self.rhs,)
+
+    @property
+    def select(self) -> ca.Function:
+        """``p -> j`` (a constant 0 without a selector)."""
+        if self.selector is not None:
+            return self.selector
+        p = ca.SX.sym("p", self.rhs.size1_in(2))
+        return ca.Function("selector", [p], [ca.SX(0)], ["p"], ["variant"])
 
     @property
     def sizes(self) -> dict[str, int]:
@@ -81,7 +114,8 @@ class ModelSpec:
         Raises
         ------
         SpecError
-            A size mismatch, or an output declared to be a state that is not that state.
+            A size mismatch, an output declared to be a state that is not that state, or a
+            variant selected at the default parameters that differs from ``rhs`` there.
         """
         n = self.sizes
         t = self.table
@@ -97,8 +131,11 @@ class ModelSpec:
             "outputs": (self.outputs, [n["nx"], n["nu"], n["np"]], [n["ny"]]),
             "indicators": (self.indicators, [n["nx"], n["np"]], [n["nz"]]),
             "next_medium": (self.next_medium, [1, n["nx"], n["np"]], [1]),
-            "initial_state": (self.initial_state, [n["ns"], n["np"]], [n["nx"]]),
+            "initial_state": (self.initial_state, [n["ns"], n["np"], n["nu"]], [n["nx"]]),
+            "selector": (self.select, [n["np"]], [1]),
         }
+        for j, f in enumerate(self.variants):
+            sigs[f"variants[{j}]"] = (f, [n["nx"], n["nu"], n["np"], 1], [n["nx"]])
         for name, (f, ins, outs) in sigs.items():
             got_in = [f.size1_in(i) * f.size2_in(i) for i in range(f.n_in())]
             got_out = [f.size1_out(i) * f.size2_out(i) for i in range(f.n_out())]
@@ -111,11 +148,42 @@ class ModelSpec:
         for v in t.of_kind("output"):
             if v.state is not None and not ca.is_equal(y[v.index], x[v.state]):
                 raise SpecError(f"output {v.name!r} is declared to be state {v.state} but outputs() computes it otherwise")
+        self._check_variants()
         return self
 
+    def _check_variants(self, n_points: int = 4, seed: int = 0) -> None:
+        """At the default parameters, perturbed in the parameters the selected variant uses
+        (random states and inputs, every medium), the selected variant equals ``rhs``."""
+        if not self.rhs_variants:
+            return
+        n = self.sizes
+        rng = np.random.default_rng(seed)
+        p0 = np.array([v.start for v in self.table.of_kind("param")], dtype=float)
+        k = int(round(float(self.select(p0))))
+        if not 0 <= k < len(self.variants):
+            raise SpecError(f"the selector picks variant {k} at the default parameters; "
+                            f"expected 0 .. {len(self.variants) - 1}")
+        f = self.variants[k]
+        keep = used_parameters([f], n["np"])
+        for _ in range(n_points):
+            p = p0.copy()
+            p[keep] *= rng.uniform(0.9, 1.1, len(keep))
+            if int(round(float(self.select(p)))) != k:
+                raise SpecError(f"the selector leaves variant {k} when parameters that variant uses change "
+                                "(by 10 % about the defaults): it must depend on the others only")
+            x = rng.normal(size=n["nx"])
+            u = np.concatenate([rng.uniform(0, 1500, min(4, n["nu"])), rng.normal(size=max(0, n["nu"] - 4))])
+            for medium in range(self.n_media):
+                a = np.asarray(f(x, u, p, medium), dtype=float).ravel()
+                b = np.asarray(self.rhs(x, u, p, medium), dtype=float).ravel()
+                if not np.allclose(a, b, rtol=1e-12, atol=1e-12 * max(1.0, float(np.max(np.abs(b))))):
+                    raise SpecError(f"variant {k}, selected at the default parameters, differs from rhs in "
+                                    f"medium {medium}")
 
-def euler_initial_state(states, starts, n_params: int) -> ca.Function:
-    """``(s, p) -> x0``: each state from its ``*_start``, the quaternion from the Euler angles.
+
+def euler_initial_state(states, starts, n_params: int, inputs: Sequence[str] = system.INPUTS,
+                        follow: Mapping[str, str] | None = None, weight: str | None = None) -> ca.Function:
+    """``(s, p, u) -> x0``: each state from its ``*_start``, the quaternion from the Euler angles.
 
     Parameters
     ----------
@@ -125,15 +193,26 @@ def euler_initial_state(states, starts, n_params: int) -> ca.Function:
         Names of the start vector's elements.
     n_params : int
         Size of the parameter vector (an argument the base model does not use).
+    inputs : sequence of str
+        Names of the input vector's elements.
+    follow : mapping, optional
+        States that start at an input (``{"Omega1": "omega1"}``): ``x0 = w u + (1 - w) s``
+        with ``w`` the start element named ``weight``.
+    weight : str, optional
+        The start element weighting ``follow`` (1: at the inputs, 0: at the start values).
 
     Raises
     ------
     SpecError
-        A state that is neither a quaternion part nor in ``starts``.
+        A state that is neither a quaternion part nor in ``starts``, an unknown input or weight.
     """
     s = ca.SX.sym("s", len(starts))
     p = ca.SX.sym("p", n_params)
+    u = ca.SX.sym("u", len(inputs))
     at = {n: s[i] for i, n in enumerate(starts)}
+    follow = dict(follow or {})
+    if follow and weight not in at:
+        raise SpecError(f"states {sorted(follow)} follow inputs but the weight {weight!r} is not a start element")
     quat = None
     x0 = []
     for n in states:
@@ -145,10 +224,16 @@ def euler_initial_state(states, starts, n_params: int) -> ca.Function:
                     raise SpecError(f"the quaternion states need a start parameter for {exc.args[0]!r}") from None
             x0.append(quat["wxyz".index(n[1])])
         elif n in at:
-            x0.append(at[n])
+            if n in follow:
+                if follow[n] not in inputs:
+                    raise SpecError(f"state {n!r} follows input {follow[n]!r}, which is not an input")
+                w = at[weight]
+                x0.append(w * u[list(inputs).index(follow[n])] + (1 - w) * at[n])
+            else:
+                x0.append(at[n])
         else:
             raise SpecError(f"state {n!r} has no start parameter; add {n!r} to the start names")
-    return ca.Function("initial_state", [s, p], [ca.vertcat(*x0)], ["s", "p"], ["x0"])
+    return ca.Function("initial_state", [s, p, u], [ca.vertcat(*x0)], ["s", "p", "u"], ["x0"])
 
 
 def used_parameters(functions: list[ca.Function], n_params: int) -> list[int]:
@@ -164,18 +249,38 @@ def used_parameters(functions: list[ca.Function], n_params: int) -> list[int]:
     return sorted(j for j in used if j < n_params)
 
 
+def default_selector(fast: ca.Function, full: ca.Function, params: Sequence[parameters.Param]) -> ca.Function:
+    """``p -> 0`` while every parameter that ``full`` uses and ``fast`` does not is at its
+    table value, else ``1``.
+
+    For the plant those are the unmodelled effects' parameters, whose table values switch the
+    effects off: the fast variant is picked exactly when the plant equals the paper's model (a
+    parameter that does nothing on its own, like ``w_surf`` without ``eta_in``, still selects
+    the full variant: slower, never wrong).
+    """
+    n = len(params)
+    extra = sorted(set(used_parameters([full], n)) - set(used_parameters([fast], n)))
+    p = ca.SX.sym("p", n)
+    on = ca.SX(0)
+    for j in extra:
+        on = ca.logic_or(on, p[j] != float(params[j].value))
+    return ca.Function("selector", [p], [ca.if_else(on, 1, 0)], ["p"], ["variant"])
+
+
 def build_spec(identifier: str, description: str, *, rhs: ca.Function, outputs: ca.Function,
                indicators: ca.Function, next_medium: ca.Function, initial_state: ca.Function,
                states, inputs, output_names, starts, params=parameters.TABLE, signals=SIGNALS,
-               n_media: int = 3) -> ModelSpec:
+               n_media: int = 3, variants: Sequence[ca.Function] = (), selector: ca.Function | None = None,
+               start_options: Sequence[StartOption] = ()) -> ModelSpec:
     """A spec from Functions in the normalised signatures, all taking the full parameter
     vector of ``params``.
 
     Only the parameters the Functions use become FMU parameters: the others are fixed at their
     table values (e.g. the unmodelled effects' parameters, whose defaults switch them off, in
     a model without the effects). Sizes come from the Functions; the table from the names.
+    ``variants`` and ``selector`` (optional) as in :class:`ModelSpec`.
     """
-    funcs = [rhs, outputs, indicators, next_medium, initial_state]
+    funcs = [rhs, outputs, indicators, next_medium, initial_state, *variants] + ([selector] if selector else [])
     keep = used_parameters(funcs, len(params))
     p_small = ca.SX.sym("p", len(keep))
     at = {j: i for i, j in enumerate(keep)}
@@ -189,9 +294,11 @@ def build_spec(identifier: str, description: str, *, rhs: ca.Function, outputs: 
         args[k] = p_small
         return ca.Function(f.name(), args, f.call(full), f.name_in(), f.name_out())
 
-    table = build_table(states, inputs, output_names, starts, [params[j] for j in keep], signals)
+    table = build_table(states, inputs, output_names, starts, [params[j] for j in keep], signals,
+                        start_options=start_options)
     return ModelSpec(identifier, description, table, narrow(rhs), narrow(outputs), narrow(indicators),
-                     narrow(next_medium), narrow(initial_state), n_media).check()
+                     narrow(next_medium), narrow(initial_state), n_media, tuple(narrow(f) for f in variants),
+                     narrow(selector) if selector is not None else None).check()
 
 
 def _normalised(rhs: ca.Function, outputs: ca.Function, states) -> dict:
@@ -212,27 +319,63 @@ def _normalised(rhs: ca.Function, outputs: ca.Function, states) -> dict:
     }
 
 
+def _paper_in_plant_states() -> ca.Function:
+    """The paper's rhs on the plant's 18 states: its 13 derivatives, then 5 zeros (the lag
+    states frozen, as in the plant with the lags off)."""
+    f = functions.get("rhs")
+    x = ca.SX.sym("x", effects.NX_PLANT)
+    u = ca.SX.sym("u", system.NU)
+    p = ca.SX.sym("p", len(parameters.TABLE))
+    medium = ca.SX.sym("medium")
+    xdot = ca.vertcat(f(x[0:13], u, p, medium), ca.SX.zeros(effects.NX_PLANT - 13))
+    return ca.Function("paper_rhs", [x, u, p, medium], [xdot], ["x", "u", "p", "medium"], ["xdot"])
+
+
 def default_spec() -> ModelSpec:
-    """The spec of the paper's model: quaternion states, its parameters, depth events."""
+    """The spec of the standard FMU ``MirsAlioth``: the plant's 18 states (quaternion form,
+    motor and servo lags), every parameter (the effects' switched off by default), depth
+    events; two right-hand side variants, the paper's model while every effect is off (fast)
+    and the full plant, chosen by :func:`default_selector`. The lag states start at the inputs
+    given at initialisation unless ``lags_start_at_inputs`` is 0."""
+    states = effects.PLANT_STATES
+    plant = functions.get("plant_rhs")
+    fast = _paper_in_plant_states()
+    f = _normalised(plant, functions.get("plant_outputs"), states)
+    follow_weight = START_OPTIONS[0].name
+    return build_spec(
+        "MirsAlioth",
+        "Mirs-Alioth morphable aerial-aquatic quadrotor: hybrid model with depth-triggered media and "
+        "switchable unmodelled effects",
+        initial_state=euler_initial_state(states, DEFAULT_STARTS + (follow_weight,), len(parameters.TABLE),
+                                          follow=LAG_INPUTS, weight=follow_weight),
+        states=states, inputs=system.INPUTS, output_names=system.OUTPUTS, starts=DEFAULT_STARTS,
+        variants=(fast, plant), selector=default_selector(fast, plant, parameters.TABLE),
+        start_options=START_OPTIONS, **f,
+    )
+
+
+def paper_spec(identifier: str = "MirsAliothPaper") -> ModelSpec:
+    """The spec of the paper's model alone: 13 quaternion states, its 39 parameters, depth
+    events (the standard FMU before the effects; kept as a reference and to test that a
+    smaller model reaches an FMU through its tables alone)."""
     states, starts = system.STATES_QUAT, system.STATES_EULER
     f = _normalised(functions.get("rhs"), functions.get("outputs"), states)
     return build_spec(
-        "MirsAlioth",
-        "Mirs-Alioth morphable aerial-aquatic quadrotor: hybrid model with depth-triggered media",
+        identifier,
+        "Mirs-Alioth morphable aerial-aquatic quadrotor: the paper's hybrid model with depth-triggered media",
         initial_state=euler_initial_state(states, starts, len(parameters.TABLE)),
         states=states, inputs=system.INPUTS, output_names=system.OUTPUTS, starts=starts, **f,
     )
 
 
 def plant_spec(identifier: str = "MirsAliothPlant") -> ModelSpec:
-    """The spec of the truth plant (:mod:`model.effects`): the paper's model with the
-    unmodelled effects, 18 states (motor speeds and tilt lag added), every effect parameter."""
+    """The spec of the truth plant (:mod:`model.effects`) alone, one right-hand side (no
+    variants), the lag states from ``Omega_start[i]``, ``beta_a_start``."""
     states = effects.PLANT_STATES
-    starts = system.STATES_EULER + states[13:]
     f = _normalised(functions.get("plant_rhs"), functions.get("plant_outputs"), states)
     return build_spec(
         identifier,
         "Mirs-Alioth truth plant: the paper's model with the unmodelled effects of model.effects",
-        initial_state=euler_initial_state(states, starts, len(parameters.TABLE)),
-        states=states, inputs=system.INPUTS, output_names=system.OUTPUTS, starts=starts, **f,
+        initial_state=euler_initial_state(states, DEFAULT_STARTS, len(parameters.TABLE)),
+        states=states, inputs=system.INPUTS, output_names=system.OUTPUTS, starts=DEFAULT_STARTS, **f,
     )

@@ -3,7 +3,9 @@
 Dependencies are structural, from CasADi's sparsity (``jacobian_sparsity``): a derivative or
 an output depends on a state or an input if the expression graph connects them, even through
 a comparison (the medium switch). Results are model-vector indices; :mod:`fmu_build.describe`
-turns them into the 1-based ScalarVariable indices of ``modelDescription.xml``.
+turns them into the 1-based ScalarVariable indices of ``modelDescription.xml``. With variants,
+the dependencies are those of ``rhs`` (the most general one: each variant equals it where
+selected, so its dependencies are a subset).
 """
 
 from __future__ import annotations
@@ -56,7 +58,7 @@ def dependencies(spec: ModelSpec) -> Dependencies:
     medium = ca.SX.sym("medium")
     xdot = spec.rhs(x, u, p, medium)
     y = spec.outputs(x, u, p)
-    x0 = spec.initial_state(s, p)
+    x0 = spec.initial_state(s, p, u)
     m0 = spec.next_medium(0, x0, p)
     xdot0 = spec.rhs(x0, u, p, m0)
     y0 = spec.outputs(x0, u, p)

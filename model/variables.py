@@ -1,9 +1,10 @@
 """The one variable table of the FMU: every variable, its value reference and what it maps to.
 
 :func:`build_table` joins the parameter table (:data:`model.parameters.TABLE`), the signals of
-the state-space model (states, inputs, outputs of :mod:`model.system`), the initial-state
-parameters ``*_start``, the settings of the FMU's internal solver and the discrete outputs
-(``medium``...) into one :class:`VariableTable`. ``modelDescription.xml``, the C
+the state-space model (states, inputs, outputs of :mod:`model.system`; the FMU's states are the
+truth plant's 18 of :mod:`model.effects`), the initial-state parameters ``*_start`` and the
+options of the initial state (:data:`START_OPTIONS`), the settings of the FMU's internal solver
+and the discrete variables (``medium``...) into one :class:`VariableTable`. ``modelDescription.xml``, the C
 value-reference header and the table in ``docs/fmu.md`` are all generated from it
 (:mod:`fmu_build.describe`), so they cannot disagree.
 
@@ -13,8 +14,9 @@ theirs in :data:`model.parameters.TABLE` (1..999); every other signal has a row 
 error naming it: adding a state to the model means adding its row.
 
 A state whose name is also an output (``x``, ``u``...) is represented by that output variable
-(the FMU reports the state itself); states that are not outputs (the quaternion ``qw``..``qz``)
-are ``local`` variables. Each state ``s`` has a derivative ``der(s)``.
+(the FMU reports the state itself); states that are not outputs (the quaternion ``qw``..``qz``,
+the actual motor speeds ``Omega[i]`` and tilt ``beta_a`` of the lags) are ``local`` variables.
+Each state ``s`` has a derivative ``der(s)``.
 """
 
 from __future__ import annotations
@@ -23,16 +25,20 @@ import math
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Sequence
 
-from . import parameters, system
+from . import effects, parameters, system
 
 __all__ = [
     "Signal",
     "Setting",
+    "StartOption",
     "Variable",
     "VariableTable",
     "VariableTableError",
     "SIGNALS",
     "SOLVER_SETTINGS",
+    "START_OPTIONS",
+    "DEFAULT_STARTS",
+    "LAG_INPUTS",
     "DISCRETE_OUTPUTS",
     "KINDS",
     "build_table",
@@ -52,6 +58,7 @@ KINDS = {
     "n_switch": "number of medium changes since initialisation",
     "t_switch": "time of the latest medium change",
     "n_rhs": "number of right-hand side evaluations",
+    "variant": "the right-hand side variant in use (chosen from the parameters)",
 }
 
 
@@ -111,6 +118,20 @@ class Setting:
     value: float
     unit: str
     domain: str
+    description: str
+
+
+@dataclass(frozen=True)
+class StartOption:
+    """An element of the start vector ``s`` that is not a signal's initial value: an option
+    of how the initial state is computed (a fixed Real parameter, bounded to [min, max])."""
+
+    name: str
+    vr: int
+    value: float
+    unit: str
+    min: float
+    max: float
     description: str
 
 
@@ -252,12 +273,12 @@ SIGNALS: tuple[Signal, ...] = (
     _sig("qx", "qx", 1202, "1", 1.0, "attitude quaternion, x part", der_vr=1305),
     _sig("qy", "qy", 1203, "1", 1.0, "attitude quaternion, y part", der_vr=1306),
     _sig("qz", "qz", 1204, "1", 1.0, "attitude quaternion, z part", der_vr=1307),
-    # states of the truth plant (model.effects): motor and servo lags
-    _sig("Omega1", "Omega[1]", 1205, "rad/s", 1000.0, "actual speed of motor 1 (first-order lag)", der_vr=1314, start_vr=1413),
+    # states of the truth plant (model.effects): motor and servo lags, frozen while their lag is off
+    _sig("Omega1", "Omega[1]", 1205, "rad/s", 1000.0, "actual speed of motor 1 (motor_lag; frozen while the lag is off)", der_vr=1314, start_vr=1413),
     _sig("Omega2", "Omega[2]", 1206, "rad/s", 1000.0, "actual speed of motor 2", der_vr=1315, start_vr=1414),
     _sig("Omega3", "Omega[3]", 1207, "rad/s", 1000.0, "actual speed of motor 3", der_vr=1316, start_vr=1415),
     _sig("Omega4", "Omega[4]", 1208, "rad/s", 1000.0, "actual speed of motor 4", der_vr=1317, start_vr=1416),
-    _sig("beta_a", "beta_a", 1209, "rad", 1.0, "actual tilt angle (servo lag)", der_vr=1318, start_vr=1417),
+    _sig("beta_a", "beta_a", 1209, "rad", 1.0, "actual tilt angle (servo_lag; frozen while the lag is off)", start=math.pi / 2, der_vr=1318, start_vr=1417),
     # inputs
     _sig("omega1", "omega[1]", 1001, "rad/s", 1000.0, "motor 1 (front right) speed, signed: thrust goes with omega|omega|"),
     _sig("omega2", "omega[2]", 1002, "rad/s", 1000.0, "motor 2 (rear left) speed, signed"),
@@ -284,7 +305,20 @@ SOLVER_SETTINGS: tuple[Setting, ...] = (
     Setting("EVENT_TOL", "solver.event_tol", 1504, 1e-12, "s", "positive",
             "co-simulation: width of the time bracket to which a depth crossing is located"),
 )
+
+#: Options of the initial state (elements of the start vector after the signals' ``*_start``).
+START_OPTIONS: tuple[StartOption, ...] = (
+    StartOption("lags_start_at_inputs", 1418, 1.0, "1", 0.0, 1.0,
+                "1: the lag states Omega[i], beta_a start at the inputs omega[i], beta given at initialisation "
+                "(no spin-up transient); 0: at Omega_start[i], beta_a_start (in between: the blend)"),
+)
 # fmt: on
+
+#: Model names of the start vector of the FMU (the 12 Euler-form starts first, then the lags'),
+#: and the lag states with the inputs they start at when ``lags_start_at_inputs`` is 1.
+DEFAULT_STARTS: tuple[str, ...] = system.STATES_EULER + effects.PLANT_STATES[13:]
+LAG_INPUTS: Mapping[str, str] = {"Omega1": "omega1", "Omega2": "omega2", "Omega3": "omega3", "Omega4": "omega4",
+                                 "beta_a": "beta"}
 
 #: The discrete variables: (kind, name, vr, type, causality, unit, description).
 DISCRETE_OUTPUTS: tuple[tuple[str, str, int, str, str, str, str], ...] = (
@@ -295,6 +329,9 @@ DISCRETE_OUTPUTS: tuple[tuple[str, str, int, str, str, str, str], ...] = (
      "time of the latest medium change (start time until the first); co-simulation locates it inside a step"),
     ("n_rhs", "solver.n_rhs", 1604, "Real", "local", "1",
      "number of right-hand side evaluations since instantiation or reset (a count, for benchmarks)"),
+    ("variant", "solver.rhs_variant", 1605, "Integer", "local", "",
+     "right-hand side in use, chosen from the parameters: 0 the paper's model (every effect off, the fast one), "
+     "1 the plant with the unmodelled effects"),
 )
 
 _BY_MODEL_NAME = {s.model_name: s for s in SIGNALS}
@@ -329,6 +366,7 @@ def build_table(
     params: Sequence[parameters.Param] = parameters.TABLE,
     signals: Iterable[Signal] = SIGNALS,
     settings: Sequence[Setting] = SOLVER_SETTINGS,
+    start_options: Sequence[StartOption] = (),
 ) -> VariableTable:
     """Assemble the variable table of a model.
 
@@ -339,6 +377,8 @@ def build_table(
     starts : sequence of str
         Model names of the signals that have an initial-state parameter ``NAME_start``, in the
         order of the start vector ``s`` (the argument of the model's initial-state Function).
+    start_options : sequence of StartOption
+        Further elements of ``s``, after those of ``starts`` (options of the initial state).
     params : sequence of Param
         Parameter rows, in the order of the parameter vector ``p``.
     signals : iterable of Signal
@@ -365,6 +405,10 @@ def build_table(
         rows.append(Variable(_start_name(s.fmu_name), s.start_vr, "Real", "parameter", "fixed", "exact", s.unit,
                              s.start, None, f"initial value of {s.fmu_name}: {s.description}", "start", i,
                              source="initial state", latex=f"{s.fmu_name}_0"))
+    for i, o in enumerate(start_options, start=len(starts)):
+        rows.append(Variable(o.name, o.vr, "Real", "parameter", "fixed", "exact", o.unit, o.value, None,
+                             o.description, "start", i, domain="nonnegative" if o.min >= 0 else "any",
+                             min=o.min, max=o.max, source="initial state"))
     for i, st in enumerate(settings):
         rows.append(Variable(st.name, st.vr, "Real", "parameter", "tunable", "exact", st.unit, st.value, None,
                              st.description, "solver", i, domain=st.domain,
@@ -396,7 +440,8 @@ def build_table(
         rows.append(Variable(name, vr, typ, causality, "discrete", "calculated", unit, None, None, desc, kind, 0,
                              source="model.media" if causality == "output" else "solver"))
     _check_unique(rows)
-    return VariableTable(tuple(rows), tuple(states), tuple(inputs), tuple(outputs), tuple(starts),
+    return VariableTable(tuple(rows), tuple(states), tuple(inputs), tuple(outputs),
+                         tuple(starts) + tuple(o.name for o in start_options),
                          tuple(p.name for p in params), tuple(settings), tuple(nominals))
 
 
@@ -434,5 +479,6 @@ def _check_unique(rows: Sequence[Variable]) -> None:
 
 
 def default_table() -> VariableTable:
-    """The variable table of the paper's model (quaternion states, all parameters)."""
-    return build_table()
+    """The variable table of the standard FMU (``MirsAlioth``): the plant's 18 states
+    (quaternion form, motor and servo lags), every parameter, the lags' start options."""
+    return build_table(states=effects.PLANT_STATES, starts=DEFAULT_STARTS, start_options=START_OPTIONS)

@@ -13,10 +13,13 @@
 
 typedef int (*CasadiFunction)(const double **arg, double **res, long long int *iw, double *w, int mem);
 
-/* per medium: the rhs' parts without the state (once per input, parameter or medium change)
-   and the rest (each evaluation) */
-static const CasadiFunction PREP_BY_MEDIUM[MODEL_NMEDIA] = MODEL_PREP_FUNCTIONS;
-static const CasadiFunction STAGE_BY_MEDIUM[MODEL_NMEDIA] = MODEL_STAGE_FUNCTIONS;
+/* per variant and medium: the rhs' parts without the state (once per input, parameter or
+   medium change) and the rest (each evaluation); per variant: its directional derivative and
+   the number of states it integrates */
+static const CasadiFunction PREP[MODEL_NVARIANTS][MODEL_NMEDIA] = MODEL_PREP_FUNCTIONS;
+static const CasadiFunction STAGE[MODEL_NVARIANTS][MODEL_NMEDIA] = MODEL_STAGE_FUNCTIONS;
+static const CasadiFunction RHS_JVP[MODEL_NVARIANTS] = MODEL_RHS_JVP_FUNCTIONS;
+static const int ACTIVE_STATES[MODEL_NVARIANTS] = MODEL_ACTIVE_STATES;
 
 /* Evaluate a generated function with n_in inputs and one output (every generated function
  * has exactly n_in <= MODEL_SZ_ARG inputs and one output). */
@@ -58,7 +61,7 @@ double model_nominal(int state) {
 }
 
 void model_invalidate(Model *m) {
-    m->ok_x = m->ok_xdot = m->ok_y = m->ok_ind = m->ok_pre = 0;
+    m->ok_x = m->ok_xdot = m->ok_y = m->ok_ind = m->ok_pre = m->ok_variant = 0;
 }
 
 void model_defaults(Model *m) {
@@ -71,11 +74,28 @@ void model_defaults(Model *m) {
     model_invalidate(m);
 }
 
-static int clamp_medium(double value) {
+/* The integer code nearest value, in [0, n - 1]. */
+static int clamp_code(double value, int n) {
     int k = (int)floor(value + 0.5);
     if (k < 0) k = 0;
-    if (k > MODEL_NMEDIA - 1) k = MODEL_NMEDIA - 1;
+    if (k > n - 1) k = n - 1;
     return k;
+}
+
+int model_variant(Model *m) {
+    if (!m->ok_variant) {
+        double k = 0.0;
+        const double *in[1];
+        in[0] = m->d.p;
+        eval(m, gen_select, 1, in, &k);
+        m->variant = clamp_code(k, MODEL_NVARIANTS);
+        m->ok_variant = 1;
+    }
+    return m->variant;
+}
+
+int model_active_states(Model *m) {
+    return ACTIVE_STATES[model_variant(m)];
 }
 
 int model_next_medium(Model *m, const double *x) {
@@ -85,15 +105,16 @@ int model_next_medium(Model *m, const double *x) {
     in[1] = x;
     in[2] = m->d.p;
     eval(m, gen_next_medium, 3, in, &next);
-    return clamp_medium(next);
+    return clamp_code(next, MODEL_NMEDIA);
 }
 
 const double *model_states(Model *m) {
     if (m->d.from_start && !m->ok_x) {
-        const double *in[2];
+        const double *in[3];
         in[0] = m->d.s;
         in[1] = m->d.p;
-        eval(m, gen_initial_state, 2, in, m->d.x);
+        in[2] = m->d.u; /* states may start at the inputs given during initialisation */
+        eval(m, gen_initial_state, 3, in, m->d.x);
         /* the initial medium: the switching logic's choice coming from medium 0 (the
            memoryless medium of the initial state) */
         m->d.medium = 0;
@@ -133,18 +154,19 @@ const char *model_state_name(int i) {
 
 int model_rhs(Model *m, const double *x, double *xdot) {
     const double *in[4];
+    const int v = m->ok_variant ? m->variant : model_variant(m);
     int i;
     in[0] = x;
     in[1] = m->d.u;
     in[2] = m->d.p;
     in[3] = m->pre;
     if (!m->ok_pre) {
-        eval(m, PREP_BY_MEDIUM[m->d.medium], 2, in + 1, m->pre);
+        eval(m, PREP[v][m->d.medium], 2, in + 1, m->pre);
         m->ok_pre = 1;
     }
-    eval(m, STAGE_BY_MEDIUM[m->d.medium], 4, in, xdot);
+    eval(m, STAGE[v][m->d.medium], 4, in, xdot);
     m->d.n_rhs += 1.0;
-    for (i = 0; i < MODEL_NX; i++) {
+    for (i = 0; i < ACTIVE_STATES[v]; i++) { /* the others are structurally zero in this variant */
         if (!isfinite(xdot[i])) return 1 + i;
     }
     return 0;
@@ -221,6 +243,7 @@ int model_get_integer(Model *m, const VarInfo *v) {
     switch (v->kind) {
     case KIND_MEDIUM: (void)model_states(m); return m->d.medium;
     case KIND_N_SWITCH: return m->d.n_switch;
+    case KIND_VARIANT: return model_variant(m);
     default: return 0;
     }
 }
@@ -238,15 +261,17 @@ void model_set_real(Model *m, const VarInfo *v, double value) {
         return;
     case KIND_INPUT:
         m->d.u[v->index] = value;
+        if (m->d.from_start) m->ok_x = 0; /* the initial state may follow the inputs */
         m->ok_xdot = m->ok_y = m->ok_pre = 0;
         return;
     default:
         return;
     }
-    /* a parameter: everything derived may change, and while the states follow the start
-       values, the states too */
+    /* a parameter: everything derived may change (the variant too), and while the states
+       follow the start values, the states too */
     if (m->d.from_start) m->ok_x = 0;
     m->ok_xdot = m->ok_y = m->ok_ind = m->ok_pre = 0;
+    if (v->kind == KIND_PARAM) m->ok_variant = 0;
 }
 
 void model_jvp(Model *m, const double *dx, const double *du, double *dxdot, double *dy) {
@@ -261,7 +286,7 @@ void model_jvp(Model *m, const double *dx, const double *du, double *dxdot, doub
         in[4] = dx;
         in[5] = du;
         in[6] = NULL; /* no parameter seed: CasADi reads a NULL argument as zeros */
-        eval(m, gen_rhs_jvp, 7, in, dxdot);
+        eval(m, RHS_JVP[model_variant(m)], 7, in, dxdot);
     }
     if (dy) {
         const double *in[6];

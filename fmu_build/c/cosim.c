@@ -8,6 +8,9 @@
  * selects another medium ends the step there (located on the switching logic itself to
  * solver.event_tol): the state is the dense output just past it, the medium changes, and
  * integration resumes from that point.
+ * Only the states the right-hand side variant integrates (model_active_states: 0 .. n - 1)
+ * are advanced and enter the error norm; the frozen rest keeps its value in every stage, so
+ * a variant costs, and computes, what a model of its own size would.
  */
 #include <math.h>
 #include <stdio.h>
@@ -34,14 +37,14 @@ void cosim_init(CosimWork *w) {
 
 /* Bracket [*lo, *hi] of the first change of side of indicator i in the step (fractions of
  * the step), tighter than tol in time: Illinois on the dense output. */
-static void locate(Model *m, CosimWork *w, int i, double h, double tol, double *lo, double *hi) {
+static void locate(Model *m, CosimWork *w, int n, int i, double h, double tol, double *lo, double *hi) {
     double a = 0.0, b = 1.0, ga = w->z0[i], gb = w->z1[i];
     int sa = side(ga), last = 0, it;
     for (it = 0; it < 200 && (b - a) * h > tol; it++) {
         double th = (gb != ga) ? (a * gb - b * ga) / (gb - ga) : 0.5 * (a + b);
         double g;
         if (!(th > a && th < b)) th = 0.5 * (a + b);
-        dopri5_dense_eval(MODEL_NX, th, &w->ode, w->xe);
+        dopri5_dense_eval(n, th, &w->ode, w->xe);
         model_eval_indicators(m, w->xe, w->zt);
         g = w->zt[i];
         if (side(g) == sa) {
@@ -62,8 +65,8 @@ static void locate(Model *m, CosimWork *w, int i, double h, double tol, double *
 
 /* Does the switching logic select another medium at fraction th of the step? Leaves the
  * state there in w->xe and the medium it selects in *to. */
-static int switches_at(Model *m, CosimWork *w, double th, int *to) {
-    dopri5_dense_eval(MODEL_NX, th, &w->ode, w->xe);
+static int switches_at(Model *m, CosimWork *w, int n, double th, int *to) {
+    dopri5_dense_eval(n, th, &w->ode, w->xe);
     *to = model_next_medium(m, w->xe);
     return *to != m->d.medium;
 }
@@ -76,13 +79,13 @@ static int switches_at(Model *m, CosimWork *w, double th, int *to) {
  * change is located on the switching logic itself (bisection to tol), so the state handed on
  * is one where the switching Function, the one source of truth, has switched, whatever the
  * rounding of the indicators at their roots. */
-static double first_switch(Model *m, CosimWork *w, double h, double tol, int *to) {
+static double first_switch(Model *m, CosimWork *w, int n, double h, double tol, int *to) {
     double lo[MODEL_NZ_ALLOC], hi[MODEL_NZ_ALLOC];
     int nc = 0, i, k;
     for (i = 0; i < MODEL_NZ; i++) {
         double a, b;
         if (side(w->z0[i]) == side(w->z1[i])) continue;
-        locate(m, w, i, h, tol, &a, &b);
+        locate(m, w, n, i, h, tol, &a, &b);
         for (k = nc; k > 0 && hi[k - 1] > b; k--) { /* insertion by bracket end */
             lo[k] = lo[k - 1];
             hi[k] = hi[k - 1];
@@ -93,18 +96,18 @@ static double first_switch(Model *m, CosimWork *w, double h, double tol, int *to
     }
     for (k = 0; k < nc; k++) {
         double right = k + 1 < nc ? fmax(hi[k], 0.5 * (hi[k] + lo[k + 1])) : 1.0;
-        if (switches_at(m, w, right, to)) {
+        if (switches_at(m, w, n, right, to)) {
             double a = lo[k], b = right;
             int it;
             for (it = 0; it < 200 && (b - a) * h > tol; it++) {
                 double mid = 0.5 * (a + b);
-                if (switches_at(m, w, mid, to)) {
+                if (switches_at(m, w, n, mid, to)) {
                     b = mid;
                 } else {
                     a = mid;
                 }
             }
-            (void)switches_at(m, w, b, to);
+            (void)switches_at(m, w, n, b, to);
             return b;
         }
     }
@@ -117,7 +120,7 @@ static void fail(char *message, size_t size, const char *what, double t, const c
 
 CosimStatus cosim_step(Model *m, CosimWork *w, double t_end, CosimEventHook hook, void *ctx,
                        char *message, size_t message_size) {
-    const int n = MODEL_NX;
+    const int n = model_active_states(m); /* states n .. MODEL_NX - 1 are frozen */
     double *x = m->d.x;
     double t = m->d.time, h = m->d.h_next, err = 0.0;
     const double rtol = m->d.set[SOLVER_RTOL], atol = m->d.set[SOLVER_ATOL];
@@ -127,6 +130,13 @@ CosimStatus cosim_step(Model *m, CosimWork *w, double t_end, CosimEventHook hook
 
     /* changed parameters (z_delta...) or a restored state may call for another medium here */
     if (model_update_medium(m)) hook(ctx, t, from, m->d.medium);
+    /* the frozen states, in every point the integrator and the event location evaluate */
+    if (n < MODEL_NX) {
+        const size_t tail = sizeof(double) * (size_t)(MODEL_NX - n);
+        memcpy(w->tmp + n, x + n, tail);
+        memcpy(w->x1 + n, x + n, tail);
+        memcpy(w->xe + n, x + n, tail);
+    }
     if ((rc = model_rhs(m, x, w->ode.k[0])) != 0) {
         fail(message, message_size, "the right-hand side is not finite", t, model_state_name(rc - 1));
         return COSIM_ERROR;
@@ -184,7 +194,7 @@ CosimStatus cosim_step(Model *m, CosimWork *w, double t_end, CosimEventHook hook
             for (i = 0; i < MODEL_NZ; i++) crossed |= side(w->z0[i]) != side(w->z1[i]);
             if (crossed) {
                 dopri5_dense_prepare(n, hs, x, &w->ode);
-                theta = first_switch(m, w, hs, etol, &to);
+                theta = first_switch(m, w, n, hs, etol, &to);
             }
         }
         if (theta <= 1.0) {

@@ -22,7 +22,8 @@ typedef enum {
     KIND_MEDIUM = 7,     /* the medium (discrete state)                           */
     KIND_N_SWITCH = 8,   /* number of medium changes                              */
     KIND_T_SWITCH = 9,   /* time of the latest medium change                      */
-    KIND_N_RHS = 10      /* number of right-hand side evaluations                 */
+    KIND_N_RHS = 10,     /* number of right-hand side evaluations                 */
+    KIND_VARIANT = 11    /* the right-hand side variant in use                    */
 } VarKind;
 
 typedef enum { TYPE_REAL = 0, TYPE_INTEGER = 1 } VarType;
@@ -66,7 +67,8 @@ typedef struct {
     double y[MODEL_NY_ALLOC];
     double ind[MODEL_NZ_ALLOC];
     double pre[MODEL_NW_ALLOC];      /* the rhs' parts without the state, at the current u, p, medium */
-    int ok_x, ok_xdot, ok_y, ok_ind, ok_pre; /* cache flags: set while the cached value is current */
+    int variant;                     /* the rhs variant the parameters select (derived from d.p) */
+    int ok_x, ok_xdot, ok_y, ok_ind, ok_pre, ok_variant; /* cache flags: set while the value is current */
     const double *arg[MODEL_SZ_ARG];
     double *res[MODEL_SZ_RES];
     long long int iw[MODEL_SZ_IW_ALLOC];
@@ -104,6 +106,14 @@ const double *model_states(Model *m);
 /* Derivatives and event indicators at the current states (cached). */
 const double *model_derivatives(Model *m);
 const double *model_indicators(Model *m);
+
+/* The right-hand side variant in use: the generated selector's choice for the current
+ * parameters, evaluated once after each parameter change. It and the medium pick the
+ * generated functions that model_rhs and model_jvp call. */
+int model_variant(Model *m);
+/* Number of states the current variant integrates: states 0 .. n - 1; the others have a
+ * derivative that is structurally zero in this variant (they are frozen). */
+int model_active_states(Model *m);
 
 /* Evaluations at a given state with the current inputs, parameters and medium (no cache).
  * model_rhs returns 0 if every derivative is finite, else 1 + the index of the first

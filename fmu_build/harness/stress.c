@@ -68,6 +68,16 @@ static void release(void *p) {
 
 static LogCount counts;
 static long statuses[6];
+static long other_variant_steps; /* successful fmi2DoStep calls on a right-hand side variant > 0 */
+
+/* The variant an instance integrates (the table's KIND_VARIANT variable), or 0. */
+static int variant_of(fmi2Component c) {
+    int i;
+    fmi2Integer v = 0;
+    for (i = 0; i < MODEL_NVARS; i++)
+        if (MODEL_VARS[i].kind == KIND_VARIANT && fmi2GetInteger(c, &MODEL_VARS[i].vr, 1, &v) != fmi2OK) return 0;
+    return (int)v;
+}
 static const fmi2CallbackFunctions callbacks = {logger, allocate, release, NULL, &counts};
 
 static int check(const char *what, fmi2Status s, long before, int live) {
@@ -106,6 +116,9 @@ static double random_value(const VarInfo *v) {
     if (v->kind == KIND_INPUT) return uniform(-1.5, 1.5);
     if (v->kind == KIND_SOLVER) return v->index == SOLVER_MAX_STEP ? uniform(0.0, 0.02) : uniform(1e-10, 1e-4);
     if (v->kind == KIND_START) return uniform(-0.5, 0.5);
+    /* a parameter whose default is 0 (an effect switched off): switch it on, so that the
+       sequence also runs the other right-hand side variants */
+    if (v->kind == KIND_PARAM && v->index < MODEL_NP && MODEL_P_DEFAULT[v->index] == 0.0) return uniform(0.0, 0.2);
     return uniform(0.5, 1.5) * (v->index < MODEL_NP ? MODEL_P_DEFAULT[v->index] : 1.0);
 }
 
@@ -211,6 +224,7 @@ static int random_call(Slot *pool, fmi2FMUstate *states, fmi2Byte **bytes, size_
         what = "fmi2DoStep";
         s = fmi2DoStep(c, ccp, h, fmi2True);
         if (s == fmi2OK) slot->time = ccp + h;
+        if (s == fmi2OK && variant_of(c) > 0) other_variant_steps++;
         if (s == fmi2Discard && c) (void)fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &slot->time);
         break;
     }
@@ -350,6 +364,16 @@ static int random_call(Slot *pool, fmi2FMUstate *states, fmi2Byte **bytes, size_
             values[0] = uniform(-0.3, 0.3);
             if (z) s = fmi2SetReal(c, &z->vr, 1, values);
         }
+        if (s == fmi2OK && pick(2)) { /* and switch on a parameter that is off (0) by default */
+            const VarInfo *off[MODEL_NVARS];
+            int n_off = 0;
+            for (i = 0; i < MODEL_NVARS; i++)
+                if (MODEL_VARS[i].kind == KIND_PARAM && MODEL_P_DEFAULT[MODEL_VARS[i].index] == 0.0) off[n_off++] = &MODEL_VARS[i];
+            if (n_off > 0) {
+                values[0] = uniform(0.0, 0.2);
+                s = fmi2SetReal(c, &off[pick(n_off)]->vr, 1, values);
+            }
+        }
         if (s == fmi2OK) s = fmi2EnterInitializationMode(c);
         if (s == fmi2OK) s = fmi2ExitInitializationMode(c);
         slot->time = 0.0;
@@ -362,6 +386,7 @@ static int random_call(Slot *pool, fmi2FMUstate *states, fmi2Byte **bytes, size_
             double h = uniform(1e-3, 0.05);
             s = fmi2DoStep(c, slot->time, h, fmi2True);
             slot->time += h;
+            if (s == fmi2OK && variant_of(c) > 0) other_variant_steps++;
         }
         break;
     default: { /* a short model-exchange integration: explicit Euler with the derivatives */
@@ -412,8 +437,9 @@ static int run_random(long n, unsigned long long seed) {
     }
     for (k = 0; k < POOL; k++) fmi2FreeInstance(pool[k].c);
     if (counts.failures) failures++;
-    printf("random: %ld calls (OK %ld, Warning %ld, Discard %ld, Error %ld), %ld log messages, %d failed checks\n", n,
-           statuses[0], statuses[1], statuses[2], statuses[3], counts.messages, failures);
+    printf("random: %ld calls (OK %ld, Warning %ld, Discard %ld, Error %ld), %ld log messages, %d failed checks, "
+           "%ld steps on variants > 0\n", n,
+           statuses[0], statuses[1], statuses[2], statuses[3], counts.messages, failures, other_variant_steps);
     return failures ? 1 : 0;
 }
 

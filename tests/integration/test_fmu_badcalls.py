@@ -9,6 +9,8 @@ import math
 import pytest
 from conftest import CS, ME, Callbacks, EventInfo, doubles, vrs, fmi2Error
 
+from model.effects import NX_PLANT as NX  # the FMU's continuous states (the plant's 18)
+
 NAN, INF = math.nan, math.inf
 
 
@@ -60,7 +62,7 @@ def test_out_of_sequence_calls(raw, vr):
     expect_error(raw, f.fmi2NewDiscreteStates(c, ctypes.byref(EventInfo())), "ModelExchange", "CoSimulation")
     assert f.fmi2Reset(c) == 0
     assert f.fmi2EnterInitializationMode(c) == 0
-    expect_error(raw, f.fmi2GetDerivatives(c, doubles([0] * 13), 13), "fmi2GetDerivatives", "CoSimulation")
+    expect_error(raw, f.fmi2GetDerivatives(c, doubles([0] * NX), NX), "fmi2GetDerivatives", "CoSimulation")
     assert f.fmi2Reset(c) == 0
     assert f.fmi2EnterInitializationMode(c) == 0
     expect_error(raw, f.fmi2EnterInitializationMode(c), "illegal call sequence", "InitializationMode")
@@ -77,7 +79,7 @@ def test_out_of_sequence_calls(raw, vr):
 
 def _every_function(c, vr):
     """One call of every fmi2 function with well-formed arguments."""
-    x, n, d = vrs([vr["x"]]), 1, doubles([0.0] * 20)
+    x, n, d = vrs([vr["x"]]), 1, doubles([0.0] * (NX + 2))
     info, flag, value = EventInfo(), ctypes.c_int(), ctypes.c_double()
     state = ctypes.c_void_p()
     return {
@@ -96,10 +98,10 @@ def _every_function(c, vr):
         "fmi2EnterContinuousTimeMode": lambda f: f.fmi2EnterContinuousTimeMode(c),
         "fmi2CompletedIntegratorStep": lambda f: f.fmi2CompletedIntegratorStep(c, 1, ctypes.byref(flag), ctypes.byref(flag)),
         "fmi2SetTime": lambda f: f.fmi2SetTime(c, 0.0),
-        "fmi2SetContinuousStates": lambda f: f.fmi2SetContinuousStates(c, d, 13),
-        "fmi2GetDerivatives": lambda f: f.fmi2GetDerivatives(c, d, 13),
+        "fmi2SetContinuousStates": lambda f: f.fmi2SetContinuousStates(c, d, NX),
+        "fmi2GetDerivatives": lambda f: f.fmi2GetDerivatives(c, d, NX),
         "fmi2GetEventIndicators": lambda f: f.fmi2GetEventIndicators(c, d, 4),
-        "fmi2GetContinuousStates": lambda f: f.fmi2GetContinuousStates(c, d, 13),
+        "fmi2GetContinuousStates": lambda f: f.fmi2GetContinuousStates(c, d, NX),
         "fmi2GetRealStatus": lambda f: f.fmi2GetRealStatus(c, 2, ctypes.byref(value)),
         "fmi2GetBooleanStatus": lambda f: f.fmi2GetBooleanStatus(c, 3, ctypes.byref(flag)),
         "fmi2SetRealInputDerivatives": lambda f: f.fmi2SetRealInputDerivatives(c, x, 0, None, None),
@@ -155,7 +157,7 @@ def test_null_pointers(raw, vr):
     for call, word in [
         (lambda: f.fmi2NewDiscreteStates(m, None), "eventInfo"),
         (lambda: f.fmi2GetEventIndicators(m, None, 4), "eventIndicators"),
-        (lambda: f.fmi2GetContinuousStates(m, None, 13), "x"),
+        (lambda: f.fmi2GetContinuousStates(m, None, NX), "x"),
     ]:
         expect_error(raw, call(), "NULL", word)
     f.fmi2FreeInstance(m)
@@ -177,7 +179,7 @@ def test_unknown_value_references_and_sizes(raw, vr):
     _reinit(f, c)
     expect_error(raw, f.fmi2GetBoolean(c, vrs([1]), 1, (ctypes.c_int * 1)()), "no Boolean variables")
     _reinit(f, c)
-    expect_error(raw, f.fmi2GetDerivatives(c, doubles([0] * 13), 12), "expected nx = 13 but was 12")
+    expect_error(raw, f.fmi2GetDerivatives(c, doubles([0] * NX), NX - 1), f"expected nx = {NX} but was {NX - 1}")
     _reinit(f, c)
     expect_error(raw, f.fmi2GetEventIndicators(c, doubles([0] * 4), 3), "expected ni = 4 but was 3")
     _reinit(f, c)
@@ -242,10 +244,10 @@ def test_bad_step_sizes_and_communication_points(raw, vr):
     f.fmi2FreeInstance(m)
     m = raw.initialized(ME)
     assert f.fmi2EnterContinuousTimeMode(m) == 0
-    x = doubles([0.0] * 13)
-    assert f.fmi2GetContinuousStates(m, x, 13) == 0
+    x = doubles([0.0] * NX)
+    assert f.fmi2GetContinuousStates(m, x, NX) == 0
     x[7] = NAN
-    expect_error(raw, f.fmi2SetContinuousStates(m, x, 13), "x[7]", "'u'", "finite")
+    expect_error(raw, f.fmi2SetContinuousStates(m, x, NX), "x[7]", "'u'", "finite")
     f.fmi2FreeInstance(m)
 
 

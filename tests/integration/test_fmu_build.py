@@ -1,5 +1,6 @@
 """The build: exported symbols, sources that compile elsewhere, the C master example, the CLI,
-and a bigger model (the truth plant, 18 states) through the same C wrapper."""
+and another model (the truth plant alone, one right-hand side, no variants) through the same C
+wrapper (the paper's 13-state model is built and flown in test_fmu_effects)."""
 
 from __future__ import annotations
 
@@ -73,8 +74,9 @@ def test_cli_builds_within_a_minute(tmp_path):
 
 
 def test_a_bigger_model_reaches_an_fmu_through_tables_only(tmp_path):
-    """The truth plant (18 states: motor and servo lags; every effect parameter) through the
-    same hand-written C: only the spec differs."""
+    """The truth plant (18 states: motor and servo lags; every effect parameter; no variants,
+    the lag states from Omega_start, beta_a_start) through the same hand-written C: only the
+    spec differs."""
     from fmpy import simulate_fmu
     from fmpy.validation import validate_fmu
 

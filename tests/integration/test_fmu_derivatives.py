@@ -1,4 +1,6 @@
-"""Directional derivatives against central finite differences of fmi2GetDerivatives."""
+"""Directional derivatives against central finite differences of fmi2GetDerivatives: the
+paper's model (effects off, the fast variant) in each medium, and the plant with an effect
+switched on (the full variant), every state (the lag states included) and input as a known."""
 
 from __future__ import annotations
 
@@ -8,11 +10,13 @@ import numpy as np
 import pytest
 from conftest import ME, EventInfo, doubles, vrs
 
+from model.effects import TRUTH
+
 RTOL = 1e-6  # relative, per known direction (norm of the column)
 
 
-def _setup(raw, vr, z0):
-    c = raw.initialized(ME, start={"z_start": z0}, vr=vr)
+def _setup(raw, vr, z0, params=None):
+    c = raw.initialized(ME, start={"z_start": z0, **(params or {})}, vr=vr)
     info = EventInfo()
     assert raw.f.fmi2NewDiscreteStates(c, ctypes.byref(info)) == 0
     assert raw.f.fmi2EnterContinuousTimeMode(c) == 0
@@ -27,22 +31,31 @@ def _derivatives(raw, c, x, inputs, u):
     return np.array(out[: len(x)])
 
 
-@pytest.mark.parametrize("z0, medium", [(-0.5, 0), (0.02, 1), (1.0, 2)])
-def test_directional_derivatives_match_finite_differences(raw, vr, model_description, z0, medium):
+CASES = [(-0.5, 0, None), (0.02, 1, None), (1.0, 2, None),
+         (-0.5, 0, "motor_lag"), (1.0, 2, "motor_lag"), (1.0, 2, "quadratic_damping"),
+         (0.02, 1, "partial_submersion"), (-0.5, 0, "servo_lag"), (1.0, 2, "beta_hydrodynamics")]
+
+
+@pytest.mark.parametrize("z0, medium, effect", CASES)
+def test_directional_derivatives_match_finite_differences(raw, vr, model_description, z0, medium, effect):
     md = model_description
     states = [d.variable.derivative for d in md.derivatives]
     derivs = [d.variable for d in md.derivatives]
     nx = len(states)
     inputs = [vr[f"omega[{i}]"] for i in range(1, 5)] + [vr["beta"]] + [vr[f"tau_ext[{i}]"] for i in range(1, 7)]
-    c = _setup(raw, vr, z0)
+    c = _setup(raw, vr, z0, TRUTH[effect] if effect else None)
     med = (ctypes.c_int * 1)()
     assert raw.f.fmi2GetInteger(c, vrs([vr["medium"]]), 1, med) == 0 and med[0] == medium
+    assert raw.f.fmi2GetInteger(c, vrs([vr["solver.rhs_variant"]]), 1, med) == 0 and med[0] == (1 if effect else 0)
     rng = np.random.default_rng(medium)
     x = np.array(raw.get_real(c, [s.valueReference for s in states]))
     x += rng.normal(scale=0.1, size=nx)
     x[2] = z0
     x[3:7] /= np.linalg.norm(x[3:7])
     u = np.concatenate([rng.uniform(300, 900, 4) * (1 if medium < 2 else 0.05), [0.4], rng.normal(scale=0.1, size=6)])
+    if nx > 13:  # the motor states away from the commands, the tilt state away from beta
+        x[13:17] = u[0:4] * rng.uniform(0.5, 0.9, 4)
+        x[17] = 0.9
     knowns = [s.valueReference for s in states] + inputs
     point = np.concatenate([x, u])
     unknowns = [d.valueReference for d in derivs]

@@ -26,8 +26,10 @@ def test_interfaces_and_capabilities(model_description):
     assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
     assert cs.providesDirectionalDerivative and md.modelExchange.providesDirectionalDerivative
     assert md.numberOfEventIndicators == 4
-    assert len(md.derivatives) == 13  # the model's states, in order
-    assert [d.variable.derivative.name for d in md.derivatives][:4] == ["x", "y", "z", "qw"]
+    assert len(md.derivatives) == 18  # the plant's states, in order: the paper's 13, the lags' 5
+    names = [d.variable.derivative.name for d in md.derivatives]
+    assert names[:4] == ["x", "y", "z", "qw"]
+    assert names[13:] == ["Omega[1]", "Omega[2]", "Omega[3]", "Omega[4]", "beta_a"]
 
 
 def test_drop_switches_medium_at_the_crossing_co_simulation(fmu_path):
@@ -79,19 +81,42 @@ def test_model_exchange_agrees_with_co_simulation(fmu_path):
         assert np.max(np.abs(cs[name] - me_on_cs)) < tol, name
 
 
+#: Parameters that act only together with others: what to switch on around them.
+COMPANIONS = {
+    "w_surf": {"eta_in": 0.4, "eta_out": 0.25},  # the band of a thrust loss
+    "lags_start_at_inputs": {"tau_m_air": 0.04, "tau_m_water": 0.12, "tau_servo": 0.2},
+    **{f"Omega_start[{i}]": {"lags_start_at_inputs": 0.0, "tau_m_air": 0.04, "tau_m_water": 0.12} for i in range(1, 5)},
+    "beta_a_start": {"lags_start_at_inputs": 0.0, "tau_servo": 0.2},
+}
+
+
 def test_changing_any_parameter_changes_the_simulation(fmu_path, model_description):
+    """Every parameter (Table I, the effects', the initial state and its options) changes the
+    simulation: near the surface or under water, with its companions of COMPANIONS on."""
     base = dict(stop_time=1.2, output_interval=0.05, input=_inputs(1.2), output=["x", "y", "z", "phi", "theta", "psi",
                                                                                    "u", "w", "p", "q", "r"])
-    start = {"z_start": -0.08, "theta_start": 0.2, "phi_start": 0.1, "u_start": 0.5, "r_start": 0.3}
-    ref = simulate_fmu(str(fmu_path), start_values=start, **base)
+    scenarios = ({"z_start": -0.08, "theta_start": 0.2, "phi_start": 0.1, "u_start": 0.5, "r_start": 0.3},
+                 {"z_start": 0.4, "theta_start": 0.2, "phi_start": 0.1, "u_start": 0.5, "r_start": 0.3})
+    refs = {}
     unchanged = []
     for v in model_description.modelVariables:
         if v.causality != "parameter" or v.name.startswith("solver."):
             continue
         value = float(v.start)
         new = value * 1.1 if value != 0.0 else 0.05
-        sim = simulate_fmu(str(fmu_path), start_values={**start, v.name: new}, **base)
-        if max(np.max(np.abs(sim[n] - ref[n])) for n in base["output"]) < 1e-9:
+        if v.max is not None and new > float(v.max):
+            new = 0.5 * (value + float(v.min))
+        changed = False
+        for k, start in enumerate(scenarios):
+            extra = COMPANIONS.get(v.name, {})
+            key = (k, tuple(sorted(extra.items())))
+            if key not in refs:
+                refs[key] = simulate_fmu(str(fmu_path), start_values={**start, **extra}, **base)
+            sim = simulate_fmu(str(fmu_path), start_values={**start, **extra, v.name: new}, **base)
+            if max(np.max(np.abs(sim[n] - refs[key][n])) for n in base["output"]) > 1e-9:
+                changed = True
+                break
+        if not changed:
             unchanged.append(v.name)
     assert unchanged == []
 

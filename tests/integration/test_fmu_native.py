@@ -33,6 +33,8 @@ def test_random_call_sequence_under_valgrind(stress, seed):
     assert "12000 calls" in proc.stdout and "0 failed checks" in proc.stdout
     ok = int(proc.stdout.split("OK ")[1].split(",")[0])
     assert ok > 1000  # the sequence gets past the errors: it reaches running states
+    other = int(proc.stdout.split("failed checks, ")[1].split()[0])
+    assert other > 20  # effects switched on by random parameters: the plant variant runs too
 
 
 def test_thousand_instantiate_free_cycles_leak_nothing(stress):

@@ -1,5 +1,7 @@
 """The FMU against the model: the standard mission in co-simulation versus a tight integration
-of the CasADi rhs (scipy solve_ivp DOP853, rtol 1e-10), both with the controller in the loop."""
+of the CasADi rhs (scipy solve_ivp DOP853, rtol 1e-10), both with the controller in the loop.
+The effects are off (the FMU's defaults), so the reference is the paper's model itself
+(``paper_spec``: its 13 states and rhs)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,7 @@ import pytest
 from analysis.mission import Controller, standard_mission
 from analysis.mission_cli import fly_fmu
 from fmu_build.reference import simulate_reference
-from fmu_build.spec import default_spec
+from fmu_build.spec import paper_spec
 from model.parameters import Parameters
 
 TOL = 1e-6  # attitude (rad) and position (m), the issue's bound
@@ -25,7 +27,7 @@ def flights(fmu_path):
     fmu = fly_fmu(fmu_path, mission)
     controller = Controller(Parameters(), mission)
     controller.reset()
-    spec = default_spec()
+    spec = paper_spec()
     p = [v.start for v in spec.table.of_kind("param")]
     n = int(round(mission.duration / 0.01))
     ref = simulate_reference(spec, p, mission.initial_state, controller, 0.01, n_steps=n)

@@ -10,7 +10,10 @@ import sys
 import textwrap
 
 import numpy as np
+import pytest
 from conftest import CS, ME, doubles, vrs
+
+from model.effects import TRUTH
 
 DT = 0.01
 OUT = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "t_switch", "solver.n_rhs")
@@ -54,8 +57,10 @@ def restore(raw, c, data: bytes) -> int:
     return status
 
 
-def test_serialised_state_continues_bit_identically_in_a_new_instance(raw, vr):
-    start = {"z_start": -0.4, "phi_start": 0.05}
+@pytest.mark.parametrize("effect", [None, "motor_lag", "partial_submersion"])
+def test_serialised_state_continues_bit_identically_in_a_new_instance(raw, vr, effect):
+    # with an effect on, the restored instance re-selects the plant from the restored parameters
+    start = {"z_start": -0.4, "phi_start": 0.05, **(TRUTH[effect] if effect else {})}
     a = raw.initialized(CS, start, vr)
     full = run(raw, a, vr, 0, 1000)
     b = raw.initialized(CS, start, vr)

@@ -1,33 +1,100 @@
-"""The model spec: sizes from the Functions, parameters the Functions use, ModelStructure."""
+"""The model spec: sizes from the Functions, parameters the Functions use, variants and their
+selector, the initial state, ModelStructure."""
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import casadi as ca
+import numpy as np
 import pytest
 
-from fmu_build.spec import SpecError, default_spec, plant_spec
+from fmu_build.codegen import active_states
+from fmu_build.spec import SpecError, default_spec, paper_spec, plant_spec
 from fmu_build.structure import dependencies
+from model import parameters
+from model.effects import EFFECT_PARAMS, EFFECTS, TRUTH
+
+LAGS = ("Omega1", "Omega2", "Omega3", "Omega4", "beta_a")
 
 
 def test_sizes_come_from_the_functions():
     spec = default_spec()
-    assert spec.sizes == {"nx": 13, "nu": 11, "np": len(spec.table.params), "ny": 12, "nz": 4, "ns": 12}
+    # the plant's 18 states; the 12 Euler-form starts, the lags' 5 and their start option
+    assert spec.sizes == {"nx": 18, "nu": 11, "np": len(spec.table.params), "ny": 12, "nz": 4, "ns": 18}
+    assert spec.table.states[13:] == LAGS and spec.table.starts[-1] == "lags_start_at_inputs"
+    assert paper_spec().sizes == {"nx": 13, "nu": 11, "np": 39, "ny": 12, "nz": 4, "ns": 12}
 
 
 def test_only_used_parameters_become_fmu_parameters():
-    paper, plant = default_spec(), plant_spec()
-    # the effects' parameters do nothing in the paper's model, so the FMU does not offer them
+    paper, plant, standard = paper_spec(), plant_spec(), default_spec()
+    # the effects' parameters do nothing in the paper's model, so its FMU does not offer them
     assert "X_uu" not in paper.table.params and "tau_m_air" not in paper.table.params
-    assert {"X_uu", "tau_m_air", "h_sub"} <= set(plant.table.params)
     assert {"m", "g", "z_delta", "z_hyst"} <= set(paper.table.params)
-    assert plant.sizes["nx"] == 18 and plant.table.states[13:] == ("Omega1", "Omega2", "Omega3", "Omega4", "beta_a")
+    # the standard FMU offers every parameter of the table: Table I and all the effects'
+    assert standard.table.params == parameters.NAMES == plant.table.params
+    assert plant.sizes["nx"] == 18 and plant.table.states[13:] == LAGS
+
+
+def test_variants_and_the_selector():
+    spec = default_spec()
+    fast, full = spec.variants
+    rng = np.random.default_rng(3)
+    x, u = rng.normal(size=18), np.r_[rng.uniform(0, 900, 4), rng.normal(size=7)]
+    p_on = np.array([v.start for v in spec.table.of_kind("param")])
+    for k, v in TRUTH["motor_lag"].items():
+        p_on[spec.table.params.index(k)] = v
+    assert np.array_equal(np.asarray(full(x, u, p_on, 2)), np.asarray(spec.rhs(x, u, p_on, 2)))  # the plant
+    # the fast variant is the paper's model: 13 active states, the lags frozen (zero derivative)
+    assert active_states(fast) == 13 and active_states(full) == 18
+    p0 = np.array([v.start for v in spec.table.of_kind("param")])
+    assert float(spec.select(p0)) == 0.0
+    names = spec.table.params
+    for effect in EFFECTS:
+        p = p0.copy()
+        for k, v in TRUTH[effect].items():
+            p[names.index(k)] = v
+        # any effect on selects the plant; a parameter error alone keeps the paper's model
+        assert float(spec.select(p)) == (0.0 if effect == "parameter_error" else 1.0), effect
+        for name in EFFECT_PARAMS.get(effect, ()) if effect != "parameter_error" else ():
+            one = p0.copy()
+            one[names.index(name)] = p0[names.index(name)] + 0.01
+            assert float(spec.select(one)) == 1.0, name
+    assert len(plant_spec().variants) == 1 and float(plant_spec().select(p0)) == 0.0  # no variants
+
+
+def _symbols(spec):
+    n = spec.sizes
+    return ca.SX.sym("x", n["nx"]), ca.SX.sym("u", n["nu"]), ca.SX.sym("p", n["np"]), ca.SX.sym("m")
+
+
+def test_check_rejects_a_variant_that_is_not_the_model():
+    spec = default_spec()
+    fast, full = spec.variants
+    x, u, p, m = _symbols(spec)
+    off = ca.Function("paper_rhs", [x, u, p, m], [fast(x, u, p, m) * 1.001], ["x", "u", "p", "medium"], ["xdot"])
+    with pytest.raises(SpecError, match="differs from rhs"):
+        dataclasses.replace(spec, rhs_variants=(off, full)).check()
+
+
+def test_lag_states_start_at_the_inputs_unless_told_otherwise():
+    spec = default_spec()
+    n = spec.sizes
+    s = np.array([v.start for v in spec.table.of_kind("start")])
+    p = np.array([v.start for v in spec.table.of_kind("param")])
+    u = np.r_[800.0, 810.0, 820.0, 830.0, 1.2, np.zeros(6)]
+    x0 = np.asarray(spec.initial_state(s, p, u)).ravel()
+    assert list(x0[13:]) == [800.0, 810.0, 820.0, 830.0, 1.2]
+    s[spec.table.starts.index("lags_start_at_inputs")] = 0.0
+    x0 = np.asarray(spec.initial_state(s, p, u)).ravel()
+    assert list(x0[13:]) == [0.0, 0.0, 0.0, 0.0, math.pi / 2]  # Omega_start[i], beta_a_start
+    assert n["nx"] == len(x0)
 
 
 def test_check_rejects_a_function_that_does_not_fit():
     spec = default_spec()
-    x = ca.SX.sym("x", 13)
+    x = ca.SX.sym("x", spec.sizes["nx"])
     p = ca.SX.sym("p", spec.sizes["np"])
     bad = ca.Function("indicators", [x, p], [ca.vertcat(x[2], x[2])], ["x", "p"], ["ind"])
     ok = dataclasses.replace(spec, indicators=bad)
@@ -50,3 +117,8 @@ def test_dependencies_follow_the_equations():
     names = spec.table.params
     init = dep.initial["medium"][0]
     assert init["s"] == (2,) and {names[j] for j in init["p"]} == {"z_delta", "z_hyst"}
+    # a motor's speed: its own lag state and command; its initial value: the command, its start
+    # and the start option
+    assert set(dep.derivative_on_x[13]) == {13} and 0 in dep.derivative_on_u[13]
+    om = dep.initial["x"][13]
+    assert om["u"] == (0,) and om["s"] == (12, spec.table.starts.index("lags_start_at_inputs"))

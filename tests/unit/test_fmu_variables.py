@@ -9,8 +9,8 @@ import pytest
 from fmu_build.describe import UnitError, base_units
 from fmu_build.docs import docs_are_current
 from fmu_build.spec import default_spec
-from model import parameters, system
-from model.variables import SIGNALS, VariableTableError, build_table
+from model import effects, parameters, system
+from model.variables import SIGNALS, VariableTableError, build_table, default_table
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE_I = ("m", "m_p", "l", "d_0", "z_bf", "z_bp", "z_gf", "z_gp", "z_t", "B", "V_p", "V_f", "K_0T", "K_0M",
@@ -52,11 +52,32 @@ def test_value_references_are_explicit_and_unique(table):
 
 
 def test_states_map_to_outputs_or_locals(table):
-    assert table.states == system.STATES_QUAT
+    assert table.states == effects.PLANT_STATES  # the paper's 13, then the lags' 5
     assert table["x"].state == 0 and table["qw"].kind == "state" and table["qw"].causality == "local"
-    for i, name in enumerate(system.STATES_QUAT):
+    fmu_names = system.STATES_QUAT + ("Omega[1]", "Omega[2]", "Omega[3]", "Omega[4]", "beta_a")
+    for i, name in enumerate(fmu_names):
         assert table.derivative_variable(i).name == f"der({name})"
         assert table.state_variable(i).name == name
+        assert table.state_variable(i).causality == ("output" if name in EULER else "local")
+    assert table["Omega_start[1]"].kind == "start" and table["beta_a_start"].start == pytest.approx(1.5707963267948966)
+    option = table["lags_start_at_inputs"]
+    assert (option.kind, option.variability, option.start, option.min, option.max) == ("start", "fixed", 1.0, 0.0, 1.0)
+    assert table["solver.rhs_variant"].type == "Integer" and table["solver.rhs_variant"].causality == "local"
+
+
+def test_effect_parameters_are_tunable_with_units_and_descriptions(table):
+    for row in parameters.TABLE:
+        if not row.source.startswith("effect: "):
+            continue
+        v = table[row.name]
+        assert (v.causality, v.variability, v.unit, v.description, v.start) == (
+            "parameter", "tunable", row.unit, row.description, row.value), row.name
+
+
+def test_default_table_is_the_fmus(table):
+    # the docs and the sweep read default_table(): it is the standard FMU's table
+    rows = [(v.name, v.vr, v.kind, v.index) for v in default_table()]
+    assert rows == [(v.name, v.vr, v.kind, v.index) for v in table]
 
 
 def test_missing_signal_row_names_it():
