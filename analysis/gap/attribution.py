@@ -1,0 +1,244 @@
+"""Which effect: greedy selection of candidates on held-out segments, and the verdict.
+
+Every candidate of the library is fitted alone (:func:`analysis.gap.fitting.fit_candidate`).
+The best one on held-out data is accepted as the first cause if it passes every test below;
+then each remaining candidate is refitted jointly with the causes accepted so far and the one
+adding most is accepted if it passes too; and so on (at most ``MAX_CAUSES``).
+
+A candidate (or an addition) is accepted only if, on held-out whole segments,
+
+1. it removes a share of the held-out excess chi-square of at least ``FIRST_SHARE`` (first
+   cause) or ``NEXT_SHARE`` (each further one);
+2. its change ``d`` of the prediction matches the held-out residual beyond noise: the
+   matched-filter statistic ``sum rho0 . d / sqrt(d' C d) >= Z_GAIN``, with ``C`` the noise's
+   correlation through the test function (:func:`analysis.gap.residuals.noise_correlation`);
+3. no fold whose excess is significant gets significantly worse (``Z_FOLD_WORSE``): a
+   look-alike that fits some segments and fails others is refused;
+4. on the extrapolation hold-out (the fastest segments, never trained on), where it carries
+   excess, it does not do worse than the nominal model.
+
+Verdict (thresholds in :data:`THRESHOLDS`):
+
+* ``no_gap``: no joint bin of the residual map is significantly above the noise floor;
+* ``unexplained``: there is a gap and no candidate is accepted (the best-scoring candidate is
+  not named);
+* ``explained``: the causes remove at least ``EXPLAINED_SHARE`` of the held-out excess, the
+  black box finds less than ``REMAINDER_CEILING`` of it explainable in what they leave, and
+  (checked by :func:`analysis.gap.diagnose.diagnose` after the re-simulation) the simulation
+  gap on held-out windows shrinks by at least ``EXPLAINED_SHRINK``;
+* ``partly_explained``: otherwise (causes found, a remainder left).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .ceiling import Ceiling, ceiling
+from .fitting import CandidateResult, FitContext, fit_candidate
+from .library import LIBRARY, combine
+from .where import WhereMap, correlation_length
+
+__all__ = ["THRESHOLDS", "Attribution", "attribute"]
+
+FIRST_SHARE = 0.25
+NEXT_SHARE = 0.05
+Z_GAIN = 5.0
+Z_FOLD_WORSE = 4.0
+EXPLAINED_SHARE = 0.8
+REMAINDER_CEILING = 0.1
+EXPLAINED_SHRINK = 0.5
+MAX_CAUSES = 3
+#: Candidates tried as an addition to the causes, best single fits first.
+MAX_TRIALS = 3
+#: Every threshold of the verdict, by name (also written to the JSON).
+THRESHOLDS = {
+    "first_share": FIRST_SHARE, "next_share": NEXT_SHARE, "z_gain": Z_GAIN, "z_fold_worse": Z_FOLD_WORSE,
+    "explained_share": EXPLAINED_SHARE, "remainder_ceiling": REMAINDER_CEILING,
+    "explained_shrink": EXPLAINED_SHRINK, "max_causes": MAX_CAUSES, "max_trials": MAX_TRIALS,
+}
+
+
+@dataclass
+class Test:
+    """Outcome of the acceptance tests of one candidate (or addition)."""
+
+    name: str
+    share: float
+    z_gain: float
+    worst_fold_z: float
+    extrapolation: float | None
+    accepted: bool
+    reason: str
+
+
+@dataclass
+class Attribution:
+    """Candidates, the causes accepted, the joint model and the verdict.
+
+    Attributes
+    ----------
+    singles : list of CandidateResult
+        Every candidate fitted alone, best held-out share first.
+    causes : list of str
+        Accepted effects, most important first.
+    joint : CandidateResult or None
+        The model with every cause, fitted jointly.
+    verdict : str
+    ceiling : Ceiling
+        The black box on the nominal residual.
+    remainder : Ceiling or None
+        The black box on what the causes leave.
+    tests : list of Test
+    importance : dict
+        Effect -> held-out share lost when it is dropped from the joint model.
+    """
+
+    singles: list
+    causes: list
+    joint: CandidateResult | None
+    verdict: str
+    ceiling: Ceiling | None
+    remainder: Ceiling | None = None
+    tests: list = field(default_factory=list)
+    importance: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+
+    @property
+    def explained(self) -> float:
+        """Held-out share explained by the causes (0 without any)."""
+        return self.joint.held_out_explained if self.joint is not None else 0.0
+
+
+def _test(ctx: FitContext, res: CandidateResult, base: CandidateResult | None, need: float) -> Test:
+    """Run the acceptance tests of ``res`` (an addition to ``base`` if given)."""
+    seg = ctx.seg
+    gain_b = base.chi_ho if base is not None else res.chi0_ho
+    gains = gain_b - res.chi_ho  # per fold, chi-square removed beyond the base
+    excess = float(res.excess_ho)
+    share = float(gains.sum() / excess) if excess > 0 else 0.0
+    # the matched-filter significance of the change of prediction d on the held-out segments:
+    # under noise alone, gain + sum d^2 = 2 sum rho0 . d has variance 4 d' C d
+    fold_num = np.zeros(seg.n_folds)
+    fold_var = np.zeros(seg.n_folds)
+    for f in range(seg.n_folds):
+        held = seg.of_fold(f)
+        if len(held) == 0:
+            continue
+        rho = ctx.rho(ctx.nominal.replace(**res.fold_params[f]), held)
+        rho_b = (ctx.rho(ctx.nominal.replace(**base.fold_params[f]), held) if base is not None
+                 else [ctx.rho0[s] for s in held])
+        for s, a, b in zip(held, rho, rho_b):
+            d = b - a
+            fold_num[f] += float((b**2).sum() - (a**2).sum() + (d**2).sum())
+            fold_var[f] += 4.0 * ctx.null_variance(s, d)
+    z_gain = float(fold_num.sum() / math.sqrt(fold_var.sum())) if fold_var.sum() > 0 else 0.0
+    kappa = correlation_length(ctx.prep.kernel)  # a chi-square of n terms has variance 2 kappa n
+    worst = 0.0
+    for f in range(seg.n_folds):
+        if fold_var[f] <= 0:
+            continue
+        # a fold made worse: its gain against the noise of the gain (not of the correlation)
+        zf = gains[f] / math.sqrt(fold_var[f] + 1e-300)
+        n_sig = float(ctx.n_sig[seg.of_fold(f)].sum())
+        if res.excess_f[f] > 4 * math.sqrt(2 * kappa * max(n_sig, 1.0)):
+            worst = min(worst, zf)
+    ex = res.extrapolation_explained
+    if base is not None and ex is not None and base.extrapolation_explained is not None:
+        ex = ex - base.extrapolation_explained
+    reason = ""
+    if share < need:
+        reason = f"explains {share:.1%} of the held-out excess (needs {need:.0%})"
+    elif z_gain < Z_GAIN:
+        reason = f"its gain is not significant (z = {z_gain:.1f} < {Z_GAIN})"
+    elif worst < -Z_FOLD_WORSE:
+        reason = f"a held-out fold gets significantly worse (z = {worst:.1f})"
+    elif ex is not None and ex < -0.02:
+        reason = f"it fails on the extrapolation hold-out ({ex:+.1%})"
+    return Test(res.name, share, z_gain, worst, ex, reason == "", reason or "accepted")
+
+
+def attribute(ctx: FitContext, where: WhereMap, with_ceiling: bool = True) -> Attribution:
+    """Fit every candidate, select the causes, and give the verdict (module docstring)."""
+    singles = [fit_candidate(ctx, cand) for cand in LIBRARY.values()]
+    singles.sort(key=lambda r: -r.held_out_explained)
+    ceil = ceiling(ctx) if with_ceiling and where.significant else None
+    if not where.significant:
+        return Attribution(singles, [], None, "no_gap", ceil)
+    tests = []
+    joint = None
+    causes: list[str] = []
+    for r in singles:
+        t = _test(ctx, r, None, FIRST_SHARE)
+        tests.append(t)
+        if t.accepted:
+            joint, causes = r, [r.name]
+            break
+        if r.held_out_explained < FIRST_SHARE:
+            break
+    if joint is None:
+        return Attribution(singles, [], None, "unexplained", ceil, None, tests)
+    while len(causes) < MAX_CAUSES:
+        trials = []
+        tried = 0
+        for r in singles:  # best single first; candidates that remove nothing alone are skipped
+            if r.name in causes or r.gain_ho <= 0 or tried >= MAX_TRIALS:
+                continue
+            tried += 1
+            combo = combine(joint.candidate, joint.point, joint.theta, LIBRARY[r.name])
+            trials.append(fit_candidate(ctx, combo))
+        if not trials:
+            break
+        best = max(trials, key=lambda x: x.held_out_explained)
+        t = _test(ctx, best, joint, NEXT_SHARE)
+        t.name = best.candidate.effects[-1]
+        tests.append(t)
+        if not t.accepted:
+            break
+        joint = best
+        causes.append(best.candidate.effects[-1])
+    importance = _importance(joint, singles, causes)
+    causes.sort(key=lambda c: -importance.get(c, 0.0))
+    remainder = None
+    if joint.held_out_explained >= EXPLAINED_SHARE:
+        rho_after = _rho_after(ctx, joint)
+        remainder = ceiling(ctx, rho_after, dofs=ceil.dofs if ceil else None)
+        # as a share of the original held-out excess
+        left = max(remainder.explained, 0.0) * max(1.0 - joint.held_out_explained, 0.0)
+        verdict = "explained" if left < REMAINDER_CEILING else "partly_explained"
+        notes = [] if verdict == "explained" else [
+            f"the black box explains {left:.0%} of the held-out excess in what the causes leave"]
+    else:
+        verdict = "partly_explained"
+        notes = [f"the causes explain {joint.held_out_explained:.0%} of the held-out excess "
+                 f"(explained needs {EXPLAINED_SHARE:.0%})"]
+    return Attribution(singles, causes, joint, verdict, ceil, remainder, tests, importance, notes)
+
+
+def _rho_after(ctx: FitContext, joint: CandidateResult) -> list:
+    """Per-segment residuals left by the joint model, each fold's own fit on its segments."""
+    seg = ctx.seg
+    out = [r.copy() for r in ctx.rho0]
+    for f in range(seg.n_folds):
+        held = seg.of_fold(f)
+        if len(held):
+            P = ctx.nominal.replace(**joint.fold_params[f])
+            for s, r in zip(held, ctx.rho(P, held)):
+                out[s] = r
+    # training residuals of a fold are not needed: the black box trains on held-out residuals
+    # of the other folds, each left by a model that never saw them
+    return out
+
+
+def _importance(joint: CandidateResult, singles: list, causes: list) -> dict:
+    """Held-out share each cause carries: the joint share minus that of the others alone."""
+    if len(causes) == 1:
+        return {causes[0]: joint.held_out_explained}
+    by_name = {r.name: r for r in singles}
+    out = {}
+    for c in causes:
+        others = [by_name[o].held_out_explained for o in causes if o != c]
+        out[c] = joint.held_out_explained - max(others)
+    return out

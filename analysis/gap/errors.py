@@ -1,0 +1,74 @@
+"""Errors of the gap diagnosis: each names the problem, the row and the column where it lies.
+
+All subclass :class:`ValueError` (``alioth`` prints them as one line and exits with 2).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "LogError",
+    "LogFormatError",
+    "LogNotFoundError",
+    "MissingColumnError",
+    "NonNumericError",
+    "NonFiniteError",
+    "TimeOrderError",
+    "DegreesError",
+    "SampleGapError",
+    "SampleRateError",
+    "ShortLogError",
+    "MediumError",
+    "EffectNameError",
+]
+
+
+class LogError(ValueError):
+    """A flight log cannot be used as it is."""
+
+
+class LogNotFoundError(LogError):
+    """The log file does not exist."""
+
+
+class LogFormatError(LogError):
+    """The file is not a CSV flight log or a PX4 ULog, or cannot be parsed."""
+
+
+class MissingColumnError(LogError):
+    """A required column of the flight log is missing."""
+
+
+class NonNumericError(LogError):
+    """A cell of a numeric column is not a number."""
+
+
+class NonFiniteError(LogError):
+    """A value is NaN or infinite."""
+
+
+class TimeOrderError(LogError):
+    """Time does not increase strictly from one row to the next."""
+
+
+class DegreesError(LogError):
+    """Angles (or rates) look like degrees where radians are expected."""
+
+
+class SampleGapError(LogError):
+    """Two consecutive samples are further apart than the allowed gap."""
+
+
+class SampleRateError(LogError):
+    """The samples are too sparse for the diagnosis."""
+
+
+class ShortLogError(LogError):
+    """The log is too short to be diagnosed."""
+
+
+class MediumError(LogError):
+    """The medium (air, transition, water) of the samples cannot be derived."""
+
+
+class EffectNameError(ValueError):
+    """An effect name is not one of the library's (or an extension's)."""

@@ -1,0 +1,291 @@
+"""The library of candidate effects: one parameterised term per physical effect.
+
+Each candidate is an effect of :mod:`model.effects` with the parameters of
+:data:`model.effects.EFFECT_PARAMS`: the diagnosis evaluates it through the plant itself
+(``plant_rhs`` with the candidate's parameter values), so a fitted candidate is switched on in
+the CasADi model and in the FMU by the very same parameter names. A candidate's parameters are
+of two kinds:
+
+* ``linear``: fitted by (bounded, Gauss-Newton) least squares. Exactly linear in the
+  accelerations for the damping coefficients and the thrust losses; the parameter errors are
+  iterated.
+* ``profiled``: time constants, a torque limit, a hull height and a band width, on which the
+  accelerations depend nonlinearly; fitted by a profile over a grid (``search``), the linear
+  ones refitted at every grid point.
+
+=======================  ==================================  =================================
+candidate                linear                              profiled
+=======================  ==================================  =================================
+quadratic_damping        X_uu Y_vv Z_ww K_pp M_qq N_rr       -
+air_drag                 X_uu_air Y_vv_air Z_ww_air          -
+beta_hydrodynamics       c_unit                              -
+motor_lag                -                                   tau_m_air, tau_m_water, Q_max_water
+servo_lag                -                                   tau_servo
+partial_submersion       -                                   h_sub
+surface_thrust_loss      eta_in eta_out                      w_surf
+parameter_error          m I_xxf I_yyf I_zzf z_gf K_0T K_1T  -
+=======================  ==================================  =================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from model.effects import EFFECT_PARAMS, EFFECTS
+from model.parameters import Parameters
+
+__all__ = ["Candidate", "LIBRARY", "candidate", "combine", "Point"]
+
+#: A profile point: values of the profiled parameters.
+Point = tuple  # of (name, value) pairs, hashable
+
+
+def _nominal(name: str) -> float:
+    return float(Parameters()[name])
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A candidate effect (or several fitted together).
+
+    Attributes
+    ----------
+    name : str
+        The effect name (``"a+b"`` for a combination).
+    linear : tuple of str
+        Parameters fitted by least squares.
+    profiled : tuple of str
+        Parameters fitted by the profile search.
+    bounds : dict
+        ``name -> (low, high)`` for the linear parameters.
+    ties : tuple of (str, str, float)
+        Weak priors ``weight (a - b)^2`` (in units of the noise floor's chi-square) that tie
+        two parameters where the data cannot tell them apart.
+    search : callable, optional
+        ``search(evaluate) -> None``: calls ``evaluate(point)`` (which returns the training
+        chi-square) on the points to try, in order, coarse to fine.
+    iterations : int
+        Gauss-Newton iterations of the linear part (1 where exactly linear).
+    effects : tuple of str
+        The library effects it is made of.
+    fixed : Point
+        Profiled values held fixed (for combinations).
+    """
+
+    name: str
+    linear: tuple = ()
+    profiled: tuple = ()
+    bounds: dict = field(default_factory=dict)
+    ties: tuple = ()
+    search: Callable | None = None
+    iterations: int = 1
+    effects: tuple = ()
+    fixed: Point = ()
+    start_values: Point = ()
+    typical: dict = field(default_factory=dict)
+
+    @property
+    def n_params(self) -> int:
+        """Number of fitted parameters (the complexity of the term)."""
+        return len(self.linear) + len(self.profiled)
+
+    def scale(self, name: str) -> float:
+        """Typical magnitude of a linear parameter: a change of this size that moves the
+        chi-square by less than one is not identified by the data."""
+        return float(self.typical.get(name, TYPICAL.get(name, abs(_nominal(name)) or 1.0)))
+
+    def start(self) -> dict:
+        """Starting values of the linear parameters: ``start_values`` where given, else the
+        nominal (effects off) values."""
+        given = dict(self.start_values)
+        return {n: float(given.get(n, _nominal(n))) for n in self.linear}
+
+
+#: Typical magnitudes of the linear parameters (physical orders of magnitude, not the truth):
+#: drag coefficients rho C_d A / 2 of a 0.1 m^2 body in water and in air, a unit's normal
+#: damping, a thrust loss, and a fifth of each nominal value for the parameter errors.
+TYPICAL = {
+    "X_uu": 5.0, "Y_vv": 5.0, "Z_ww": 5.0, "K_pp": 0.005, "M_qq": 0.005, "N_rr": 0.005,
+    "X_uu_air": 0.2, "Y_vv_air": 0.2, "Z_ww_air": 0.2, "c_unit": 1.0, "eta_in": 0.5, "eta_out": 0.5,
+    **{n: 0.2 * abs(Parameters()[n]) for n in EFFECT_PARAMS["parameter_error"]},
+}
+
+
+def _polish(evaluate, make_point, best: float, factor: float = 1.4, xatol: float = 0.004) -> float:
+    """Refine a profiled value by a bounded Brent search on its logarithm around ``best``
+    (within ``best / factor .. best * factor``); returns the best value found."""
+    from scipy.optimize import minimize_scalar
+
+    if best <= 0:
+        return best
+    lb = math.log(best)
+    res = minimize_scalar(lambda s: evaluate(make_point(math.exp(s))), bounds=(lb - math.log(factor), lb + math.log(factor)),
+                          method="bounded", options={"xatol": xatol})
+    return float(math.exp(res.x)) if res.fun <= evaluate(make_point(best)) else best
+
+
+TAU_GRID = tuple(np.geomspace(0.01, 0.6, 14))
+#: Torque limits expressed as speed limits sqrt(Q/K_1M) (rad/s); 0 = no limit.
+LIMIT_GRID = (0.0, 35.0, 45.0, 52.0, 60.0, 75.0, 100.0)
+
+
+def _motor_lag_search(evaluate):
+    """Coordinate profile: tau_m_air (air samples), then tau_m_water, the water torque
+    limit, and tau_m_water again, each on a grid, then refined around the best."""
+    K1M = _nominal("K_1M")
+
+    def pt(ta, tw, lim):
+        return (("tau_m_air", float(ta)), ("tau_m_water", float(tw)), ("Q_max_water", float(K1M * lim**2)))
+
+    best = {"ta": 0.0, "tw": 0.0, "lim": 0.0}
+
+    def scan(key, values):
+        scores = []
+        for v in values:
+            trial = dict(best, **{key: v})
+            scores.append(evaluate(pt(trial["ta"], trial["tw"], trial["lim"])))
+        best[key] = values[int(np.argmin(scores))]
+
+    scan("ta", [0.0, *TAU_GRID])
+    scan("tw", [0.0, *TAU_GRID])
+    scan("lim", list(LIMIT_GRID))
+    scan("tw", [0.0, *TAU_GRID])
+    best["ta"] = _polish(evaluate, lambda v: pt(v, best["tw"], best["lim"]), best["ta"])
+    best["tw"] = _polish(evaluate, lambda v: pt(best["ta"], v, best["lim"]), best["tw"])
+    best["lim"] = _polish(evaluate, lambda v: pt(best["ta"], best["tw"], v), best["lim"], factor=1.2)
+
+
+def _servo_search(evaluate):
+    grid = (0.0,) + TAU_GRID
+    scores = [evaluate((("tau_servo", float(v)),)) for v in grid]
+    b = grid[int(np.argmin(scores))]
+    _polish(evaluate, lambda v: (("tau_servo", float(v)),), b)
+
+
+H_GRID = tuple(np.geomspace(0.01, 0.4, 14))
+
+
+def _submersion_search(evaluate):
+    grid = (0.0,) + H_GRID
+    scores = [evaluate((("h_sub", float(v)),)) for v in grid]
+    b = grid[int(np.argmin(scores))]
+    _polish(evaluate, lambda v: (("h_sub", float(v)),), b)
+
+
+W_GRID = (0.01, 0.015, 0.02, 0.03, 0.045, 0.07, 0.1)
+
+
+def _surface_search(evaluate):
+    scores = [evaluate((("w_surf", float(v)),)) for v in W_GRID]
+    _polish(evaluate, lambda v: (("w_surf", float(v)),), W_GRID[int(np.argmin(scores))], factor=1.25)
+
+
+def _pe_bounds():
+    out = {}
+    for n in EFFECT_PARAMS["parameter_error"]:
+        v = _nominal(n)
+        out[n] = (0.6 * v, 1.4 * v) if v > 0 else (1.4 * v, 0.6 * v)
+    return out
+
+
+def _nonneg(names):
+    return {n: (0.0, math.inf) for n in names}
+
+
+LIBRARY: dict[str, Candidate] = {
+    "quadratic_damping": Candidate(
+        "quadratic_damping", linear=EFFECT_PARAMS["quadratic_damping"],
+        bounds=_nonneg(EFFECT_PARAMS["quadratic_damping"]), effects=("quadratic_damping",)),
+    "air_drag": Candidate(
+        "air_drag", linear=EFFECT_PARAMS["air_drag"], bounds=_nonneg(EFFECT_PARAMS["air_drag"]),
+        effects=("air_drag",)),
+    "beta_hydrodynamics": Candidate(
+        "beta_hydrodynamics", linear=("c_unit",), bounds=_nonneg(("c_unit",)), effects=("beta_hydrodynamics",)),
+    "motor_lag": Candidate(
+        "motor_lag", profiled=("tau_m_air", "tau_m_water", "Q_max_water"), search=_motor_lag_search,
+        effects=("motor_lag",)),
+    "servo_lag": Candidate("servo_lag", profiled=("tau_servo",), search=_servo_search, effects=("servo_lag",)),
+    "partial_submersion": Candidate(
+        "partial_submersion", profiled=("h_sub",), search=_submersion_search, effects=("partial_submersion",)),
+    "surface_thrust_loss": Candidate(
+        "surface_thrust_loss", linear=("eta_in", "eta_out"), profiled=("w_surf",),
+        bounds={"eta_in": (0.0, 1.0), "eta_out": (0.0, 1.0)}, ties=(("eta_in", "eta_out", 50.0),),
+        search=_surface_search, effects=("surface_thrust_loss",)),
+    "parameter_error": Candidate(
+        "parameter_error", linear=EFFECT_PARAMS["parameter_error"], bounds=_pe_bounds(), iterations=4,
+        effects=("parameter_error",)),
+}
+assert tuple(LIBRARY) == EFFECTS
+
+
+def candidate(name: str) -> Candidate:
+    """The library candidate of an effect name."""
+    return LIBRARY[name]
+
+
+def _tracked(evaluate):
+    """``evaluate`` wrapped to remember its best point."""
+    best = {"value": math.inf, "point": ()}
+
+    def ev(point):
+        v = evaluate(point)
+        if v < best["value"]:
+            best["value"], best["point"] = v, point
+        return v
+
+    return ev, best
+
+
+#: Local refinement range of a profiled value in a joint fit (factor either way).
+REFINE_FACTOR = {"Q_max_water": 2.5}
+
+
+def _polish_all(evaluate, names, start: dict) -> dict:
+    """Polish each profiled value in turn around ``start`` (the others held); returns the best."""
+    cur = dict(start)
+    for name in names:
+        if cur.get(name, 0.0) > 0:
+            cur[name] = _polish(evaluate, lambda v, n=name: tuple({**cur, n: float(v)}.items()), cur[name],
+                                factor=REFINE_FACTOR.get(name, 1.6))
+    return cur
+
+
+def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candidate) -> Candidate:
+    """``base`` fitted jointly with ``other``.
+
+    The linear parameters of both are refitted together at every profile point. The profile
+    search runs ``other``'s search with ``base``'s profiled values at ``base_point``, then
+    polishes ``base``'s profiled values with ``other``'s best held, then ``other``'s: a term
+    fitted alone may have absorbed part of the other effect (a torque limit mimicking
+    quadratic damping), and is freed to move back.
+    """
+    linear = tuple(dict.fromkeys(base.linear + other.linear))
+    bounds = {**base.bounds, **other.bounds}
+    bp = dict(base.fixed + tuple(base_point))
+
+    def search(evaluate):
+        ev1, best1 = _tracked(lambda p: evaluate(tuple(bp.items()) + tuple(p)))
+        if other.search is not None:
+            other.search(ev1)
+        else:
+            ev1(())
+        op = dict(best1["point"])
+        ev2, _ = _tracked(lambda p: evaluate(tuple(p) + tuple(op.items())))
+        new_bp = _polish_all(ev2, base.profiled, bp) if base.profiled else bp
+        if base.profiled:
+            ev2(tuple(new_bp.items()))
+        ev3, _ = _tracked(lambda p: evaluate(tuple(new_bp.items()) + tuple(p)))
+        if other.profiled:
+            _polish_all(ev3, other.profiled, op)
+        ev3(tuple(op.items()))
+
+    return Candidate(
+        f"{base.name}+{other.name}", linear=linear, profiled=tuple(bp) + other.profiled, bounds=bounds,
+        ties=base.ties + other.ties, search=search, iterations=max(base.iterations, other.iterations),
+        effects=base.effects + other.effects, start_values=tuple(base_linear.items()),
+        typical={**base.typical, **other.typical},
+    )

@@ -1,0 +1,395 @@
+"""Flight logs: the CSV of CONTRACTS and PX4 ULog, read into one :class:`FlightLog` and validated.
+
+The CSV has a header row and one row per sample: ``t``, the states ``x y z phi theta psi u v w
+p q r`` and the commands ``omega1..omega4 beta`` (see :data:`REQUIRED`). Any other column is
+kept in :attr:`FlightLog.extra`, in order, and written back by :func:`write_csv`; the diagnosis
+uses those it knows (:data:`KNOWN_EXTRA`). ULog files go through :mod:`analysis.gap.ulog`.
+
+:func:`validate` raises an error naming the problem, the row and the column: a missing column
+(:class:`MissingColumnError`), a cell that is not a number, NaN or Inf, time that does not
+increase strictly, angles that look like degrees, a gap between samples longer than
+``Checks.max_gap``, samples sparser than ``Checks.min_rate``, a log shorter than
+``Checks.min_duration`` and a ``medium`` column that contradicts the depth.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .errors import (
+    DegreesError,
+    LogFormatError,
+    LogNotFoundError,
+    MediumError,
+    MissingColumnError,
+    NonFiniteError,
+    NonNumericError,
+    SampleGapError,
+    SampleRateError,
+    ShortLogError,
+    TimeOrderError,
+)
+
+__all__ = [
+    "STATE_COLUMNS",
+    "COMMAND_COLUMNS",
+    "REQUIRED",
+    "KNOWN_EXTRA",
+    "MEDIUM_NAMES",
+    "FlightLog",
+    "Checks",
+    "read_log",
+    "read_csv",
+    "from_frame",
+    "validate",
+    "write_csv",
+]
+
+STATE_COLUMNS = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+COMMAND_COLUMNS = ("omega1", "omega2", "omega3", "omega4", "beta")
+REQUIRED = ("t",) + STATE_COLUMNS + COMMAND_COLUMNS
+#: Extra columns the diagnosis uses when present: the medium (0 air, 1 transition, 2 water, or
+#: the names) and the measured motor speeds (rad/s, signed) and tilt (rad).
+KNOWN_EXTRA = ("medium", "omega_meas1", "omega_meas2", "omega_meas3", "omega_meas4", "beta_meas")
+MEDIUM_NAMES = ("air", "transition", "water")
+
+
+@dataclass
+class FlightLog:
+    """A flight log in SI units.
+
+    Attributes
+    ----------
+    t : ndarray (N,)
+        Time (s), strictly increasing.
+    y : ndarray (N, 12)
+        ``x y z phi theta psi u v w p q r`` (m, rad, m/s, rad/s).
+    cmd : ndarray (N, 5)
+        Commanded ``omega1..omega4`` (rad/s, signed) and ``beta`` (rad), held until the next row.
+    extra : dict of str to ndarray
+        Every other column, in the order given.
+    source : str
+        Where the log came from (a path, ``"synth"``...).
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    cmd: np.ndarray
+    extra: dict = field(default_factory=dict)
+    source: str = ""
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @property
+    def duration(self) -> float:
+        """``t[-1] - t[0]`` (s)."""
+        return float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
+
+    def column(self, name: str) -> np.ndarray:
+        """A column by name (required or extra)."""
+        if name == "t":
+            return self.t
+        if name in STATE_COLUMNS:
+            return self.y[:, STATE_COLUMNS.index(name)]
+        if name in COMMAND_COLUMNS:
+            return self.cmd[:, COMMAND_COLUMNS.index(name)]
+        try:
+            return self.extra[name]
+        except KeyError:
+            raise MissingColumnError(f"the log has no column {name!r}") from None
+
+    def has(self, *names: str) -> bool:
+        """True if every column named is present."""
+        return all(n in REQUIRED or n in self.extra for n in names)
+
+    def to_frame(self) -> pd.DataFrame:
+        """The log as a DataFrame with the CONTRACTS columns first, then the extra ones."""
+        data = {"t": self.t}
+        data.update({c: self.y[:, i] for i, c in enumerate(STATE_COLUMNS)})
+        data.update({c: self.cmd[:, i] for i, c in enumerate(COMMAND_COLUMNS)})
+        data.update(self.extra)
+        return pd.DataFrame(data)
+
+    def slice(self, start: int, stop: int) -> "FlightLog":
+        """Rows ``start:stop`` as a new log."""
+        return FlightLog(self.t[start:stop].copy(), self.y[start:stop].copy(), self.cmd[start:stop].copy(),
+                         {k: v[start:stop].copy() for k, v in self.extra.items()}, self.source)
+
+
+@dataclass(frozen=True)
+class Checks:
+    """Thresholds of :func:`validate`.
+
+    Attributes
+    ----------
+    max_gap : float
+        Longest allowed time between two consecutive samples (s).
+    min_rate : float
+        Lowest allowed median sampling rate (Hz): the residuals need 20 Hz or more.
+    min_duration : float
+        Shortest log (s): the diagnosis holds out whole 5-s segments.
+    min_samples : int
+        Fewest rows.
+    degrees : bool
+        Run the degree checks (range and kinematic consistency).
+    """
+
+    max_gap: float = 0.1
+    min_rate: float = 20.0
+    min_duration: float = 20.0
+    min_samples: int = 200
+    degrees: bool = True
+
+
+def _row(i: int) -> str:
+    return f"data row {i + 1} (line {i + 2})"
+
+
+def read_log(path, checks: Checks | None = None) -> FlightLog:
+    """Read and validate a flight log, CSV or PX4 ULog (by its magic bytes).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    checks : Checks, optional
+        Validation thresholds (default :class:`Checks`).
+
+    Returns
+    -------
+    FlightLog
+
+    Raises
+    ------
+    LogError
+        A subclass naming the problem (see the module docstring); ``FileNotFoundError`` if the
+        file does not exist.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise LogNotFoundError(f"flight log {str(path)!r} does not exist")
+    with open(path, "rb") as fh:
+        magic = fh.read(7)
+    if magic == b"ULog\x01\x12\x35":
+        from .ulog import read_ulog
+
+        log = read_ulog(path)
+    else:
+        log = read_csv(path)
+    validate(log, checks)
+    return log
+
+
+def read_csv(path) -> FlightLog:
+    """Read the CSV of CONTRACTS (not validated beyond the columns and numbers: see :func:`validate`)."""
+    try:
+        frame = pd.read_csv(path, engine="pyarrow")
+    except Exception:  # noqa: BLE001 - pyarrow's errors are terse: let the C parser explain
+        try:
+            frame = pd.read_csv(path)
+        except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
+            raise LogFormatError(f"{path}: not a CSV flight log ({exc})") from None
+    return from_frame(frame, str(path))
+
+
+def from_frame(frame: pd.DataFrame, source: str = "") -> FlightLog:
+    """A :class:`FlightLog` of a DataFrame with the CONTRACTS columns (names are stripped)."""
+    frame = frame.rename(columns=lambda c: str(c).strip())
+    missing = [c for c in REQUIRED if c not in frame.columns]
+    if missing:
+        raise MissingColumnError(
+            f"{source or 'log'}: missing column(s) {', '.join(missing)}; required: {' '.join(REQUIRED)}"
+        )
+    numeric = {}
+    for c in REQUIRED:
+        numeric[c] = _numeric(frame[c], c, source)
+    extra = {}
+    for c in frame.columns:
+        if c in REQUIRED:
+            continue
+        col = frame[c]
+        if c == "medium" and not pd.api.types.is_numeric_dtype(col):
+            extra[c] = _medium_codes(col, source)
+        elif pd.api.types.is_numeric_dtype(col):
+            extra[c] = col.to_numpy(dtype=float)
+        else:
+            extra[c] = col.to_numpy()
+    y = np.column_stack([numeric[c] for c in STATE_COLUMNS])
+    cmd = np.column_stack([numeric[c] for c in COMMAND_COLUMNS])
+    return FlightLog(numeric["t"], y, cmd, extra, source)
+
+
+def _numeric(col: pd.Series, name: str, source: str) -> np.ndarray:
+    if pd.api.types.is_numeric_dtype(col):
+        return col.to_numpy(dtype=float)
+    values = pd.to_numeric(col, errors="coerce")
+    bad = values.isna() & col.notna() & ~col.astype(str).str.strip().str.lower().isin(["nan", "inf", "-inf", ""])
+    if bad.any():
+        i = int(np.flatnonzero(bad.to_numpy())[0])
+        raise NonNumericError(f"{source or 'log'}: {_row(i)}, column {name!r}: {col.iloc[i]!r} is not a number")
+    return values.to_numpy(dtype=float)
+
+
+def _medium_codes(col: pd.Series, source: str) -> np.ndarray:
+    names = {n: float(i) for i, n in enumerate(MEDIUM_NAMES)}
+    out = np.empty(len(col))
+    for i, v in enumerate(col.astype(str).str.strip().str.lower()):
+        if v in names:
+            out[i] = names[v]
+        else:
+            try:
+                out[i] = float(v)
+            except ValueError:
+                raise MediumError(
+                    f"{source or 'log'}: {_row(i)}, column 'medium': {v!r} is not a medium "
+                    f"(expected 0/1/2 or {'/'.join(MEDIUM_NAMES)})"
+                ) from None
+    return out
+
+
+def write_csv(log: FlightLog, path) -> None:
+    """Write a log as the CSV of CONTRACTS (full float precision), extra columns after."""
+    log.to_frame().to_csv(path, index=False, float_format="%.9g")
+
+
+def validate(log: FlightLog, checks: Checks | None = None) -> None:
+    """Check a log; raise the first problem found, naming it (see the module docstring)."""
+    checks = checks or Checks()
+    src = log.source or "log"
+    n = len(log.t)
+    if n < 2:
+        raise ShortLogError(f"{src}: {n} row(s); the diagnosis needs at least {checks.min_samples}")
+    for name in REQUIRED:
+        values = log.column(name)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            what = "NaN" if np.isnan(values[i]) else "infinite"
+            raise NonFiniteError(f"{src}: {_row(i)}, column {name!r}: value is {what} ({int(bad.sum())} such row(s))")
+    dt = np.diff(log.t)
+    if (dt <= 0).any():
+        i = int(np.flatnonzero(dt <= 0)[0])
+        raise TimeOrderError(
+            f"{src}: time does not increase strictly at {_row(i + 1)}: t = {log.t[i + 1]:.6g} s after "
+            f"t = {log.t[i]:.6g} s"
+        )
+    if n < checks.min_samples or log.duration < checks.min_duration:
+        raise ShortLogError(
+            f"{src}: the log is too short ({n} rows, {log.duration:.3g} s); the diagnosis needs at least "
+            f"{checks.min_samples} rows and {checks.min_duration:g} s"
+        )
+    median = float(np.median(dt))
+    if median > 1.0 / checks.min_rate:
+        raise SampleRateError(
+            f"{src}: the median sample spacing is {median:.3g} s ({1 / median:.3g} Hz); the diagnosis needs "
+            f"at least {checks.min_rate:g} Hz"
+        )
+    if (dt > checks.max_gap).any():
+        i = int(np.argmax(dt > checks.max_gap))
+        raise SampleGapError(
+            f"{src}: gap of {dt[i]:.4g} s in the samples between {_row(i)} and {_row(i + 1)} "
+            f"(t = {log.t[i]:.6g} to {log.t[i + 1]:.6g} s), longer than the allowed {checks.max_gap:g} s"
+        )
+    if checks.degrees:
+        _check_degrees(log, src)
+    if "medium" in log.extra:
+        _check_medium_column(log, src)
+
+
+def _check_degrees(log: FlightLog, src: str) -> None:
+    """Range checks of the angles and the tilt, then the Euler kinematics (6) against the rates."""
+    y = log.y
+    limits = {"phi": math.pi, "theta": math.pi / 2}
+    for name, lim in limits.items():
+        a = y[:, STATE_COLUMNS.index(name)]
+        bad = np.abs(a) > lim + 1e-6
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise DegreesError(
+                f"{src}: {_row(i)}, column {name!r} = {a[i]:.6g} is outside [-{lim:.4g}, {lim:.4g}] rad: "
+                f"the angles look like degrees"
+            )
+    beta = log.cmd[:, 4]
+    bad = np.abs(beta) > math.pi / 2 + 1e-3
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise DegreesError(
+            f"{src}: {_row(i)}, column 'beta' = {beta[i]:.6g} is outside [-pi/2, pi/2] rad: the tilt looks like degrees"
+        )
+    _check_kinematics(log, src)
+
+
+def _smooth_derivative(t, a, window=0.2):
+    """Derivative of ``a`` by a local linear fit over ``window`` seconds (noise-robust)."""
+    from scipy.ndimage import uniform_filter1d
+
+    dt = float(np.median(np.diff(t)))
+    n = max(3, int(round(window / dt)) | 1)
+    grad = np.gradient(a, t)
+    return uniform_filter1d(grad, n, mode="nearest")
+
+
+def _check_kinematics(log: FlightLog, src: str) -> None:
+    """The Euler-angle rates must match ``T(phi, theta) [p q r]`` of (2): in degrees they are
+    57 times larger; rates in deg/s make them 57 times smaller. Only checked on an angle whose
+    kinematic rate moves well above the noise."""
+    from scipy.ndimage import uniform_filter1d
+
+    y, t = log.y, log.t
+    phi, theta = y[:, 3], y[:, 4]
+    p, q, r = y[:, 9], y[:, 10], y[:, 11]
+    cf, sf, ct = np.cos(phi), np.sin(phi), np.maximum(np.cos(theta), 1e-3)
+    tt = np.tan(np.clip(theta, -1.5, 1.5))
+    kin = {
+        "phi": p + sf * tt * q + cf * tt * r,
+        "theta": cf * q - sf * r,
+        "psi": (sf * q + cf * r) / ct,
+    }
+    dt = float(np.median(np.diff(t)))
+    n = max(3, int(round(0.2 / dt)) | 1)
+    for name, k in kin.items():
+        a = y[:, STATE_COLUMNS.index(name)]
+        # unwrap with the period of the unit the data might be in: a jump near 360 or 2 pi
+        jumps = np.abs(np.diff(a))
+        period = 360.0 if jumps.max(initial=0) > 300 else 2 * math.pi
+        a = np.unwrap(a, period=period)
+        da = _smooth_derivative(t, a)
+        ks = uniform_filter1d(k, n, mode="nearest")
+        strong = np.abs(ks) > 0.05  # rad/s: well above the noise of a smoothed gyro
+        if strong.sum() < 50:
+            continue
+        slope = float(np.dot(da[strong], ks[strong]) / np.dot(ks[strong], ks[strong]))
+        if 15.0 < slope < 200.0:
+            raise DegreesError(
+                f"{src}: column {name!r} changes {slope:.3g} times faster than the rates p q r imply "
+                f"(expected 1): the angles look like degrees (x 57.3)"
+            )
+        if 0.005 < slope < 0.07:
+            raise DegreesError(
+                f"{src}: column {name!r} changes {1 / slope:.3g} times slower than the rates p q r imply "
+                f"(expected 1): the rates look like deg/s"
+            )
+
+
+def _check_medium_column(log: FlightLog, src: str, margin: float = 0.15) -> None:
+    """A given ``medium`` must be a code 0/1/2 and agree with the depth within ``margin`` (m)."""
+    m = np.asarray(log.extra["medium"], dtype=float)
+    bad = ~np.isin(m, (0.0, 1.0, 2.0))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise MediumError(f"{src}: {_row(i)}, column 'medium' = {m[i]!r}: the medium cannot be derived "
+                          f"(expected 0 air, 1 transition, 2 water)")
+    z = log.y[:, 2]
+    wrong = ((m == 2) & (z < -margin)) | ((m == 0) & (z > margin))
+    if wrong.any():
+        i = int(np.flatnonzero(wrong)[0])
+        raise MediumError(
+            f"{src}: {_row(i)}: column 'medium' says {MEDIUM_NAMES[int(m[i])]} at depth z = {z[i]:.3g} m: "
+            f"the medium cannot be derived (it contradicts the depth by more than {margin} m)"
+        )

@@ -1,0 +1,398 @@
+"""Acceleration residuals in the weak (integral) form, with their noise floor.
+
+For every sample interval ``[t_k, t_k+1]`` the logged velocity increment
+``d_nu_k = nu_k+1 - nu_k`` (u v w p q r) is compared with the increment the model predicts
+with the logged input held over the interval, by the trapezoid rule,
+
+    d_nu_pred_k = h_k / 2 (a(x_k, u_k) + a(x_k+1, u_k)),
+
+and the difference is averaged with a smooth test function ``w`` (a Hann window of
+``kernel_s`` seconds) into an acceleration residual,
+
+    r_k = sum_i w_i-k e_i / sum_i w_i-k h_i,        e_i = d_nu_i - d_nu_pred_i,
+
+which is the weak form of ``nu_dot_logged - nu_dot_model``: no raw difference of noisy
+samples, no differentiation of the model's side. Intervals that cannot be trusted (a medium
+switch inside, or a depth too close to a medium boundary to tell the medium from the noisy
+depth) are left out of both sums (normalised convolution).
+
+The noise floor is estimated from the data: the sensor noise of every logged column from its
+third differences (robust MAD), then propagated exactly through the weighted sum for the
+velocity noise and, through the model's sensitivity to the noisy logged state, for the
+prediction noise. ``residual / floor`` is then of unit variance where the model is right.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import correlate1d
+from scipy.signal import savgol_filter
+
+from model.parameters import Parameters
+
+from .engine import Engine, plant_states
+from .errors import MediumError
+from .inputs import motor_speeds, servo_tilt
+from .logs import FlightLog
+
+__all__ = [
+    "DOFS",
+    "Prepared",
+    "Residuals",
+    "noise_sigma",
+    "derive_medium",
+    "prepare",
+    "predicted_increments",
+    "smooth",
+    "residuals",
+    "noise_correlation",
+]
+
+DOFS = ("u", "v", "w", "p", "q", "r")
+#: Smoothing of the depth (s, polynomial order) for the medium and the crossing times.
+Z_WINDOW, Z_ORDER = 0.31, 3
+#: Half width of the surface zone (m) around the transition band [0, z_delta]: the where map
+#: counts the samples within it as ``transition``.
+SURFACE_ZONE = 0.1
+
+
+def noise_sigma(y: np.ndarray) -> np.ndarray:
+    """White-noise standard deviation of each column of ``y`` from its third differences.
+
+    For white noise of variance s^2 the third difference has variance 20 s^2; a smooth signal
+    sampled fast contributes nearly nothing, and the median absolute deviation ignores the
+    few steps (medium switches).
+    """
+    d3 = np.diff(y, 3, axis=0)
+    return 1.4826 * np.median(np.abs(d3 - np.median(d3, axis=0)), axis=0) / math.sqrt(20.0)
+
+
+def _sg_window(dt: float, seconds: float) -> int:
+    n = max(5, int(round(seconds / dt)))
+    return n if n % 2 else n + 1
+
+
+def derive_medium(z_smooth: np.ndarray, P, start: int | None = None) -> np.ndarray:
+    """The medium sequence of (15) with hysteresis, as :func:`model.media.next_medium`."""
+    zd, zh = P["z_delta"], P["z_hyst"]
+    z = np.asarray(z_smooth, dtype=float)
+    deeper = (z >= 0).astype(int) + (z >= zd).astype(int)
+    shallower = (z >= -zh).astype(int) + (z >= zd - zh).astype(int)
+    out = np.empty(len(z), dtype=int)
+    cur = int(deeper[0]) if start is None else int(start)
+    for i in range(len(z)):
+        cur = min(max(cur, deeper[i]), shallower[i])
+        out[i] = cur
+    return out
+
+
+@dataclass
+class Prepared:
+    """A log made ready for the residuals (arrays by sample or by interval).
+
+    Attributes
+    ----------
+    log : FlightLog
+    t : ndarray (N,)
+    h : ndarray (N - 1,)
+        Interval lengths (s).
+    y, y_smooth : ndarray (N, 12)
+        Logged and smoothed (Savitzky-Golay, 0.21 s, quadratic) states.
+    cmd : ndarray (N, 5)
+    medium : ndarray (N,) of int
+        Model medium (0 air, 1 transition, 2 water): the log's column or derived from depth.
+    zone : ndarray (N,) of int
+        The where map's medium: transition within :data:`SURFACE_ZONE` of the surface band.
+    valid : ndarray (N - 1,) of bool
+        Intervals used in the residuals.
+    sigma : ndarray (12,)
+        Sensor noise of the state columns.
+    kernel : ndarray
+        The test function ``w``.
+    dnu : ndarray (N - 1, 6)
+        Logged velocity increments.
+    params : Parameters
+        The nominal parameters.
+    """
+
+    log: FlightLog
+    t: np.ndarray
+    h: np.ndarray
+    y: np.ndarray
+    y_smooth: np.ndarray
+    cmd: np.ndarray
+    medium: np.ndarray
+    zone: np.ndarray
+    valid: np.ndarray
+    sigma: np.ndarray
+    kernel: np.ndarray
+    dnu: np.ndarray
+    params: Parameters
+
+    @property
+    def n(self) -> int:
+        return len(self.t)
+
+    @property
+    def t_mid(self) -> np.ndarray:
+        """Centre of each interval (s)."""
+        return 0.5 * (self.t[:-1] + self.t[1:])
+
+
+def prepare(log: FlightLog, params: Parameters | None = None, kernel_s: float = 0.3,
+            ambiguity: float = 3.0) -> Prepared:
+    """Smooth, derive the media and mark the trusted intervals of a validated log.
+
+    Parameters
+    ----------
+    log : FlightLog
+    params : Parameters, optional
+        The nominal model (default Table I).
+    kernel_s : float
+        Length of the test function (s).
+    ambiguity : float
+        The depth is uncertain by ``ambiguity`` standard deviations of the smoothed depth:
+        intervals whose medium differs between depths within that band (given the hysteresis
+        history) are not trusted.
+    """
+    P = params or Parameters()
+    t, y, cmd = log.t, log.y, log.cmd
+    dt = float(np.median(np.diff(t)))
+    sg = _sg_window(dt, 0.21)
+    y_s = savgol_filter(y, sg, 2, axis=0, mode="interp")
+    for j in (3, 5):  # angles: smooth the unwrapped angle
+        y_s[:, j] = savgol_filter(np.unwrap(y[:, j]), sg, 2, mode="interp")
+        y_s[:, j] = (y_s[:, j] + math.pi) % (2 * math.pi) - math.pi
+    sigma = noise_sigma(y)
+    # the depth decides the medium: a shorter, linear smoothing follows the sharp deceleration
+    # of a water entry without lag (the medium switch times matter for the lag states)
+    zw = _sg_window(dt, Z_WINDOW)
+    y_s[:, 2] = savgol_filter(y[:, 2], zw, Z_ORDER, mode="interp")
+    c0 = savgol_filter(np.eye(zw)[:, zw // 2], zw, Z_ORDER)  # the centre coefficients
+    sigma_zs = sigma[2] * math.sqrt(float(np.sum(c0**2)))
+    if "medium" in log.extra:
+        medium = np.asarray(log.extra["medium"], dtype=int)
+        ambiguous = np.zeros(len(t), dtype=bool)
+    else:
+        medium = derive_medium(y_s[:, 2], P)
+        ambiguous = _ambiguous(y_s[:, 2], sigma_zs * ambiguity, P, medium[0])
+    if not np.isin(medium, (0, 1, 2)).all():
+        raise MediumError(f"{log.source}: the medium cannot be derived (codes other than 0, 1, 2)")
+    zs = y_s[:, 2]
+    zone = np.where(zs < -SURFACE_ZONE, 0, np.where(zs > P["z_delta"] + SURFACE_ZONE, 2, 1))
+    h = np.diff(t)
+    switch = medium[:-1] != medium[1:]
+    bad = switch | ambiguous[:-1] | ambiguous[1:]
+    bad = bad | np.concatenate([[False], bad[:-1]]) | np.concatenate([bad[1:], [False]])  # guard 1 interval
+    bad = bad | _fast_entries(t, cmd, medium)
+    n_kernel = max(5, int(round(kernel_s / dt))) | 1
+    kernel = np.hanning(n_kernel + 2)[1:-1]
+    kernel /= kernel.sum()
+    return Prepared(log, t, h, y, y_s, cmd, medium, zone, ~bad, sigma, kernel,
+                    np.diff(y[:, 6:12], axis=0), P)
+
+
+#: A water entry of propellers commanded above FAST_ENTRY_SPEED (rad/s, twice the water limit of
+#: the standard actuator limits) within FAST_ENTRY_BEFORE s is a fast entry: the FAST_ENTRY_AFTER s
+#: after it are not trusted.
+FAST_ENTRY_SPEED, FAST_ENTRY_BEFORE, FAST_ENTRY_AFTER = 300.0, 0.3, 0.3
+
+
+def _fast_entries(t, cmd, medium) -> np.ndarray:
+    """Intervals just after the propellers enter the water while they were spinning at air
+    speeds (a plunge). There the thrust, 640 times the air thrust at the same speed, hinges on
+    the motors' state at the instant of the entry, which a motor lag carries over and the
+    noisy depth times only to a few ms: no model can be checked there."""
+    out = np.zeros(len(t) - 1, dtype=bool)
+    entries = np.flatnonzero((medium[1:] == 2) & (medium[:-1] < 2)) + 1
+    for k in entries:
+        before = (t >= t[k] - FAST_ENTRY_BEFORE) & (t <= t[k])
+        if np.abs(cmd[before, :4]).max(initial=0.0) > FAST_ENTRY_SPEED:
+            out[(t[:-1] >= t[k] - 1e-9) & (t[:-1] < t[k] + FAST_ENTRY_AFTER)] = True
+    return out
+
+
+def _ambiguous(z_s: np.ndarray, band: float, P, start: int) -> np.ndarray:
+    """Samples whose medium the noisy depth cannot decide: the set of media reachable by the
+    hysteresis logic (15) from every depth within ``band`` of the smoothed one is propagated
+    along the log; where it holds more than one medium, the medium is unknown (a vehicle
+    bobbing just above the surface may or may not have left the transition band). The set
+    collapses again once the depth is decisively inside one medium."""
+    zd, zh = P["z_delta"], P["z_hyst"]
+
+    def nxt(m, z):
+        deeper = int(z >= 0) + int(z >= zd)
+        shallower = int(z >= -zh) + int(z >= zd - zh)
+        return min(max(m, deeper), shallower)
+
+    out = np.zeros(len(z_s), dtype=bool)
+    possible = {int(start)}
+    for i, z in enumerate(z_s.tolist()):
+        lo, hi = z - band, z + band
+        new = set()
+        for m in possible:
+            a, b = nxt(m, lo), nxt(m, hi)
+            new.update(range(min(a, b), max(a, b) + 1))
+        possible = new
+        out[i] = len(possible) > 1
+    return out
+
+
+def actual_inputs(prep: Prepared, P) -> tuple[np.ndarray, np.ndarray]:
+    """Actual motor speeds (N, 4) and tilt (N,) of the plant ``P`` behind the commands."""
+    return (motor_speeds(prep.cmd[:, :4], prep.h, prep.medium, P, prep.y_smooth[:, 2]),
+            servo_tilt(prep.cmd[:, 4], prep.h, P))
+
+
+def _states(prep: Prepared, P):
+    omega, beta = actual_inputs(prep, P)
+    return plant_states(prep.y, omega, beta)
+
+
+def predicted_increments(prep: Prepared, P, engine: Engine, columns=None, rows=None):
+    """Model velocity increments ``h/2 (a(x_k, u_k) + a(x_k+1, u_k))`` of every interval.
+
+    Parameters
+    ----------
+    prep : Prepared
+    P : Parameters or mapping
+        The plant's parameters (a candidate's or the nominal ones).
+    engine : Engine
+    columns : sequence of int, optional
+        Parameter indices: also return the increments' Jacobian with respect to them.
+    rows : ndarray of int, optional
+        Intervals to evaluate (default all).
+
+    Returns
+    -------
+    inc : ndarray (n, 6)
+    jac : ndarray (n, 6, len(columns)), only if ``columns`` is given
+    """
+    x = _states(prep, P)
+    pv = np.asarray(P.vector(), dtype=float)
+    k = np.arange(prep.n - 1) if rows is None else np.asarray(rows)
+    u = prep.cmd[k]
+    m = prep.medium[k].astype(float)
+    xk = np.concatenate([x[k], x[k + 1]])
+    uk = np.concatenate([u, u])
+    mk = np.concatenate([m, m])
+    half = 0.5 * prep.h[k][:, None]
+    if columns is None:
+        a = engine.acc(xk, uk, pv, mk)
+        return half * (a[: len(k)] + a[len(k):])
+    a, J = engine.acc_jac(xk, uk, pv, mk, columns)
+    inc = half * (a[: len(k)] + a[len(k):])
+    jac = half[:, :, None] * (J[: len(k)] + J[len(k):])
+    return inc, jac
+
+
+def smooth(prep: Prepared, e: np.ndarray) -> np.ndarray:
+    """Weak-form average ``sum w e / sum w h`` over the trusted intervals (e: (N-1, ...))."""
+    v = prep.valid.astype(float)
+    den = correlate1d(prep.h * v, prep.kernel, mode="constant")
+    shape = e.shape
+    flat = e.reshape(shape[0], -1) * v[:, None]
+    num = correlate1d(flat, prep.kernel, axis=0, mode="constant")
+    return (num / np.maximum(den, 1e-12)[:, None]).reshape(shape)
+
+
+@dataclass
+class Residuals:
+    """Weak-form acceleration residuals of the nominal model and their noise floor.
+
+    Attributes
+    ----------
+    r : ndarray (N - 1, 6)
+        Residual accelerations ``u v w p q r`` (m/s^2, rad/s^2), logged minus model.
+    floor : ndarray (N - 1, 6)
+        Standard deviation of ``r`` due to the sensor noise alone.
+    usable : ndarray (N - 1,) of bool
+        Intervals whose test function covers at least half its weight in trusted intervals.
+    e : ndarray (N - 1, 6)
+        Raw per-interval increment errors (m/s, rad/s).
+    pred : ndarray (N - 1, 6)
+        The model's increments.
+    sigma_acc : ndarray (3, 6)
+        Prediction noise (per sample, by medium) from the noisy logged state.
+    share_v : ndarray (N - 1, 6)
+        Share of the floor's variance due to the velocity noise (the rest is the prediction
+        noise); sets the noise's correlation (:func:`noise_correlation`).
+    """
+
+    r: np.ndarray
+    floor: np.ndarray
+    usable: np.ndarray
+    e: np.ndarray
+    pred: np.ndarray
+    sigma_acc: np.ndarray
+    share_v: np.ndarray | None = None
+
+    @property
+    def z(self) -> np.ndarray:
+        """Residual in units of the noise floor."""
+        return self.r / self.floor
+
+
+def noise_correlation(kernel: np.ndarray, share_v: float) -> np.ndarray:
+    """Autocorrelation (lags -L..L) of the residual's noise in units of its floor: the velocity
+    noise seen through the differenced test function, the prediction noise through the test
+    function itself, mixed by their variance shares."""
+    g = np.diff(np.concatenate([[0.0], kernel, [0.0]]))
+    acg = np.correlate(g, g, "full")
+    acw = np.correlate(kernel, kernel, "full")
+    acw = np.concatenate([[0.0], acw, [0.0]])
+    return share_v * acg / acg.max() + (1.0 - share_v) * acw / acw.max()
+
+
+def _prediction_noise(prep: Prepared, engine: Engine, n_max: int = 300) -> np.ndarray:
+    """Per-sample standard deviation of the predicted acceleration due to the state noise, by
+    medium: finite differences of the model at up to ``n_max`` trusted samples per medium."""
+    P = prep.params
+    pv = np.asarray(P.vector())
+    out = np.zeros((3, 6))
+    omega, beta = actual_inputs(prep, P)
+    rng = np.random.default_rng(0)
+    for m in range(3):
+        idx = np.flatnonzero(prep.valid & (prep.medium[:-1] == m))
+        if len(idx) == 0:
+            continue
+        if len(idx) > n_max:
+            idx = np.sort(rng.choice(idx, n_max, replace=False))
+        y0 = prep.y_smooth[idx]
+        base = engine.acc(plant_states(y0, omega[idx], beta[idx]), prep.cmd[idx], pv, prep.medium[idx].astype(float))
+        var = np.zeros((len(idx), 6))
+        for j in range(12):
+            yj = y0.copy()
+            yj[:, j] += prep.sigma[j]
+            aj = engine.acc(plant_states(yj, omega[idx], beta[idx]), prep.cmd[idx], pv, prep.medium[idx].astype(float))
+            var += (aj - base) ** 2
+        out[m] = np.sqrt(var.mean(axis=0))
+    return out
+
+
+def residuals(prep: Prepared, engine: Engine) -> Residuals:
+    """The nominal model's weak-form residuals and noise floor (see the module docstring)."""
+    pred = predicted_increments(prep, prep.params, engine)
+    e = prep.dnu - pred
+    r = smooth(prep, e)
+    v = prep.valid.astype(float)
+    w = prep.kernel
+    den = correlate1d(prep.h * v, w, mode="constant")
+    s1 = correlate1d(v, w**2, mode="constant")
+    g = v * np.concatenate([[0.0], v[:-1]])
+    q = w * np.concatenate([[0.0], w[:-1]])
+    s2 = correlate1d(g, q, mode="constant")
+    sig_v = prep.sigma[6:12]
+    sig_a = _prediction_noise(prep, engine)
+    sa = sig_a[np.minimum(prep.medium[:-1], 2)]
+    var_v = (sig_v[None, :] ** 2) * np.maximum(2 * s1 - 2 * s2, 0)[:, None]
+    var = var_v + (prep.h[:, None] ** 2) * sa**2 * ((s1 + s2) / 2)[:, None]
+    floor = np.sqrt(var) / np.maximum(den, 1e-12)[:, None]
+    full = float(np.median(prep.h)) * w.sum()
+    usable = den >= 0.5 * full
+    floor = np.where(usable[:, None], floor, np.inf)
+    share_v = np.where(var > 0, var_v / np.maximum(var, 1e-300), 1.0)
+    return Residuals(r, floor, usable, e, pred, sig_a, share_v)

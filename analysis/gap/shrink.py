@@ -1,0 +1,271 @@
+"""How far the gap shrinks: re-simulate held-out windows with and without the fitted effect.
+
+Multiple shooting on held-out data: each window of ``window`` seconds starts from the logged
+(smoothed) state, with the lag states of the model under test taken from its filtered
+commands (:mod:`analysis.gap.inputs`), and is simulated open loop with the logged commands
+(:class:`analysis.simulate.Simulator`: RK4, the medium switched at the located depth
+crossing). The simulation error is the RMS over the window of the velocity error of the hub
+of a rotor, ``sqrt(|dv|^2 + l^2 |domega|^2)`` (m/s, ``l`` the half wheelbase): one SI number
+that weighs linear and angular velocity errors by the rotor arm; the report also gives each
+DOF alone. Windows of a fold are simulated with the parameters fitted without that fold;
+those of the extrapolation hold-out with the all-training fit.
+
+The floor of the simulation error, what sensor noise alone leaves, is estimated by
+simulating the fitted model twice per window, from the smoothed state and from it perturbed
+by the smoothed state's own noise, plus the noise of the smoothed log compared with. The same
+perturbation shows where the open-loop hybrid model is chaotic (a propeller meeting the
+surface at air speeds): a window is cut where the noise alone makes its simulation diverge.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from analysis.simulate import Simulator
+from model.parameters import Parameters
+
+from .engine import plant_states
+from .residuals import DOFS, Prepared, actual_inputs
+from .segments import Segments
+
+__all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "shrink", "ILL_FACTOR"]
+
+#: A window is cut where the noise alone moves its simulation by more than ILL_FACTOR times the
+#: median window's RMS and more than ILL_FLOOR (m/s); left out if less than a fifth remains.
+ILL_FACTOR = 10.0
+ILL_FLOOR = 0.05
+
+
+@dataclass(frozen=True)
+class Window:
+    """A held-out simulation window: samples ``start .. start + n``, its fold and zone."""
+
+    start: int
+    n: int
+    fold: int
+    zone: int
+
+
+@dataclass
+class ShrinkResult:
+    """Simulation errors on held-out windows before and after adding the fitted effect.
+
+    Attributes
+    ----------
+    windows : list of Window
+        The windows kept (cut where the simulation turns chaotic).
+    before, after : ndarray (n_windows, 6)
+        Mean square velocity error per DOF and window (SI units squared).
+    floor : ndarray (n_windows, 6)
+        Mean square error from the sensor noise alone.
+    lever : float
+        Arm ``l`` weighing angular errors (m).
+    traces : dict
+        A few windows' time series for the report: ``index -> (t, log, before, after)``.
+    """
+
+    windows: list
+    before: np.ndarray
+    after: np.ndarray
+    floor: np.ndarray
+    lever: float
+    traces: dict = field(default_factory=dict)
+    dropped: int = 0
+    focus: np.ndarray | None = None
+    window_s: float = 1.0
+
+    def _combined(self, ms: np.ndarray, mask=None) -> float:
+        if mask is not None and mask.any():
+            ms = ms[mask]
+        if len(ms) == 0:
+            return float("nan")
+        w = np.array([1, 1, 1, self.lever**2, self.lever**2, self.lever**2])
+        return float(math.sqrt(np.mean(ms @ w)))
+
+    @property
+    def gap_before(self) -> float:
+        """RMS hub velocity error of the nominal model over the gap's windows (m/s)."""
+        return self._combined(self.before, self.focus)
+
+    @property
+    def gap_after(self) -> float:
+        """RMS hub velocity error with the fitted effect over the gap's windows (m/s)."""
+        return self._combined(self.after, self.focus)
+
+    @property
+    def gap_floor(self) -> float:
+        return self._combined(self.floor, self.focus)
+
+    def overall(self) -> dict:
+        """Before, after and floor over every window (not only the gap's)."""
+        return {"before": self._combined(self.before), "after": self._combined(self.after),
+                "floor": self._combined(self.floor), "windows": len(self.windows)}
+
+    @property
+    def shrink(self) -> float:
+        """``1 - after / before``."""
+        b = self.gap_before
+        return float(1.0 - self.gap_after / b) if b > 0 else 0.0
+
+    def table(self) -> list[dict]:
+        """Per DOF and zone: ``dof, medium, before, after, shrink`` (RMS, SI units)."""
+        from .where import ZONES
+
+        zones = np.array([w.zone for w in self.windows])
+        out = []
+        for zn in range(3):
+            m = zones == zn
+            if not m.any():
+                continue
+            for d, dof in enumerate(DOFS):
+                b = float(math.sqrt(self.before[m, d].mean()))
+                a = float(math.sqrt(self.after[m, d].mean()))
+                out.append({"dof": dof, "medium": ZONES[zn], "before": b, "after": a,
+                            "shrink": float(1 - a / b) if b > 0 else 0.0, "windows": int(m.sum())})
+        return out
+
+
+def windows_of(prep: Prepared, seg: Segments, window: float = 1.5, max_windows: int = 240) -> list[Window]:
+    """Non-overlapping windows inside the held-out segments (every CV segment is held out by
+    its fold; the extrapolation segments by fold -1), at most ``max_windows``, evenly spread."""
+    dt = float(np.median(prep.h))
+    n = max(10, int(round(window / dt)))
+    out = []
+    for s in np.flatnonzero(seg.used):
+        a, b = int(seg.start[s]), int(seg.stop[s])
+        for k in range(a, b - n, n):
+            zone = int(np.bincount(prep.zone[k:k + n], minlength=3).argmax())
+            out.append(Window(k, n, int(seg.fold[s]), zone))
+    if len(out) > max_windows:
+        pick = np.unique(np.linspace(0, len(out) - 1, max_windows).round().astype(int))
+        out = [out[i] for i in pick]
+    return out
+
+
+def simulate_window(prep: Prepared, sim: Simulator, P: Parameters, win: Window, inputs=None,
+                    perturb: np.ndarray | None = None) -> np.ndarray:
+    """Body velocities (n, 6) simulated open loop over a window (after each interval)."""
+    omega, beta = inputs if inputs is not None else actual_inputs(prep, P)
+    k0 = win.start
+    y0 = prep.y_smooth[k0].copy()
+    if perturb is not None:
+        y0 = y0 + perturb
+    x = plant_states(y0[None, :], omega[k0][None, :], np.array([beta[k0]]))[0]
+    medium = int(prep.medium[k0])
+    out = np.empty((win.n, 6))
+    u = np.zeros(11)
+    for j in range(win.n):
+        k = k0 + j
+        u[:5] = prep.cmd[k]
+        x, medium, _ = sim.advance(x, medium, u, float(prep.h[k]))
+        if not np.all(np.isfinite(x)):
+            out[j:] = np.nan
+            break
+        out[j] = x[7:13]
+    return out
+
+
+def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Parameters,
+           window: float = 1.0, max_windows: int = 240, n_traces: int = 4, seed: int = 0,
+           significant: np.ndarray | None = None, excess: np.ndarray | None = None,
+           focus_share: float = 0.9) -> ShrinkResult:
+    """Simulation errors of the nominal and the fitted model on the held-out windows.
+
+    Parameters
+    ----------
+    prep : Prepared
+    seg : Segments
+    fitted_by_fold : dict
+        Fold -> the plant's Parameters fitted without that fold.
+    fitted_all : Parameters
+        The all-training fit (for the extrapolation hold-out).
+    window : float
+        Window length (s).
+    max_windows : int
+    n_traces : int
+        Windows kept as time series for the report.
+    seed : int
+        Seed of the floor's perturbations.
+    significant : ndarray (N - 1, 6) of bool, optional
+        The residual map's significant bins by interval and DOF.
+    excess : ndarray (N - 1, 6), optional
+        The residual's energy above the floor, ``z^2 - 1``. With ``significant``, the gap is
+        measured on the windows that hold ``focus_share`` of the significant excess, largest
+        first: where the gap lies (all windows if there is none).
+    """
+    nominal = prep.params
+    wins = windows_of(prep, seg, window, max_windows)
+    sims: dict = {}
+    inputs: dict = {}
+
+    def sim_of(P):
+        key = tuple(P.vector())
+        if key not in sims:
+            sims[key] = Simulator(P, "plant_rhs")
+            inputs[key] = actual_inputs(prep, P)
+        return sims[key], inputs[key]
+
+    rng = np.random.default_rng(seed)
+    from scipy.signal import savgol_filter
+
+    sg = max(5, int(round(0.21 / float(np.median(prep.h))))) | 1
+    c0 = savgol_filter(np.eye(sg)[:, sg // 2], sg, 2)
+    sigma_s = prep.sigma * math.sqrt(float(np.sum(c0**2)))  # noise of the smoothed state
+    s0, i0 = sim_of(nominal)
+    lever = np.array([1, 1, 1, nominal["l"] ** 2, nominal["l"] ** 2, nominal["l"] ** 2])
+    runs = []
+    for w in wins:
+        P = fitted_all if w.fold < 0 else fitted_by_fold.get(w.fold, fitted_all)
+        s1, i1 = sim_of(P)
+        ref = prep.y_smooth[w.start + 1:w.start + 1 + w.n, 6:12]
+        vb = simulate_window(prep, s0, nominal, w, i0)
+        va = simulate_window(prep, s1, P, w, i1) if P is not nominal else vb
+        noise = rng.standard_normal(12) * sigma_s
+        pb = (simulate_window(prep, s0, nominal, w, i0, perturb=noise) - vb) ** 2
+        pa = pb if P is nominal else (simulate_window(prep, s1, P, w, i1, perturb=noise) - va) ** 2
+        div = np.sqrt(np.maximum(pb @ lever, pa @ lever))  # hub-velocity divergence from the noise
+        runs.append((w, ref, vb, va, pa, np.where(np.isfinite(div), div, np.inf)))
+    # where the sensor noise alone changes a simulation by far more than usual (the hybrid
+    # model's surface switching makes some open-loop windows chaotic) the window cannot measure
+    # a model error from there on: it is cut at that sample, and left out if less than a fifth
+    # of it remains (counted)
+    typical = np.array([float(np.sqrt(np.mean(r[5][np.isfinite(r[5])] ** 2))) if np.isfinite(r[5]).any() else np.inf
+                        for r in runs])
+    med = float(np.median(typical[np.isfinite(typical)])) if np.isfinite(typical).any() else 0.0
+    limit = max(ILL_FACTOR * med, ILL_FLOOR)
+    kept, before, after, floor, traces = [], [], [], [], {}
+    for w, ref, vb, va, pa, div in runs:
+        bad = np.flatnonzero(~(div <= limit) | ~np.isfinite(vb).all(axis=1) | ~np.isfinite(va).all(axis=1))
+        n = int(bad[0]) if len(bad) else w.n
+        if n < max(2, w.n // 5):
+            continue
+        kept.append(Window(w.start, n, w.fold, w.zone))
+        before.append(np.mean((vb[:n] - ref[:n]) ** 2, axis=0))
+        after.append(np.mean((va[:n] - ref[:n]) ** 2, axis=0))
+        floor.append(np.mean(pa[:n], axis=0) + sigma_s[6:12] ** 2)
+        traces[len(kept) - 1] = (prep.t[w.start + 1:w.start + 1 + n], ref[:n], vb[:n], va[:n])
+    before, after, floor = (np.array(x).reshape(-1, 6) for x in (before, after, floor))
+    idx = np.arange(len(kept))
+    # a few windows for the report: the worst before, the worst after, and spread ones
+    if len(idx):
+        eb, ea = before @ lever, after @ lever
+        chosen = {int(np.argmax(eb)), int(np.argmax(ea))}
+        chosen |= set(np.linspace(0, len(idx) - 1, max(n_traces - 2, 0)).round().astype(int).tolist())
+    else:
+        chosen = set()
+    out = ShrinkResult(kept, before, after, floor, float(nominal["l"]), {k: v for k, v in traces.items() if k in chosen})
+    out.dropped = int(len(wins) - len(kept))
+    out.window_s = float(window)
+    if significant is not None and excess is not None and len(idx):
+        e = np.where(significant, excess, 0.0).sum(axis=1)
+        ew = np.array([max(float(e[w.start:w.start + w.n].sum()), 0.0) for w in out.windows])
+        if ew.sum() > 0:
+            order = np.argsort(-ew)
+            cum = np.cumsum(ew[order]) / ew.sum()
+            n_keep = int(np.searchsorted(cum, focus_share) + 1)
+            out.focus = np.zeros(len(ew), dtype=bool)
+            out.focus[order[:n_keep]] = True
+    return out

@@ -1,0 +1,158 @@
+"""Where the gap lies: residual energy above the noise floor by DOF x medium x beta x speed.
+
+The energy of a sample is ``z^2 - 1`` with ``z = r / floor`` the residual in units of its
+noise floor (:mod:`analysis.gap.residuals`): zero on average where the model is right. It is
+summed in joint bins of degree of freedom (u v w p q r) x zone (air, transition = the surface
+zone, water) x commanded tilt beta x speed |(u, v, w)| (beta and speed are correlated in real
+flights, so they are binned together, never one after the other). A bin counts only if its
+excess is significant: ``excess / sqrt(2 kappa n) > Z_CELL``, with ``kappa`` the
+correlation length of ``z^2`` that the test function gives the noise. The ``where`` list of
+CONTRACTS sums the significant bins by DOF and medium, as shares of the total.
+
+Spectra: the residual's power spectral density (Welch) per DOF and zone, over contiguous runs
+of at least 4 s; a narrow peak well above the median level is periodic forcing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.signal import welch
+
+from .residuals import DOFS, Prepared, Residuals
+
+__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "correlation_length"]
+
+ZONES = ("air", "transition", "water")
+BETA_EDGES = (-math.pi / 2 - 1e-6, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2 + 1e-6)
+SPEED_EDGES = (0.0, 0.1, 0.3, 1.0, math.inf)
+#: Significance (in standard deviations of the noise's chi-square) for a bin to count.
+Z_CELL = 4.0
+
+
+def correlation_length(kernel: np.ndarray) -> float:
+    """``kappa = sum_l rho(l)^2`` of the residual noise (velocity noise through the
+    differenced test function), the variance factor of a sum of ``z^2`` over correlated
+    samples: ``Var(sum z^2) = 2 kappa n``."""
+    g = np.diff(np.concatenate([[0.0], kernel, [0.0]]))
+    ac = np.correlate(g, g, mode="full")
+    rho = ac / ac.max()
+    return float(np.sum(rho**2))
+
+
+@dataclass
+class WhereMap:
+    """The residual map.
+
+    Attributes
+    ----------
+    cells : list of dict
+        Every joint bin with samples: ``dof, medium, beta (lo, hi), speed (lo, hi), n,
+        excess, z``.
+    where : list of dict
+        CONTRACTS' ``{"dof", "medium", "share"}``, largest share first (significant bins only).
+    energy : ndarray (6, 3)
+        Significant excess by DOF and zone.
+    total_excess : float
+        Sum of the significant excess.
+    max_z : float
+        Largest bin significance.
+    kappa : float
+    spectra : dict
+        ``(dof, medium) -> {"f", "psd", "peak_hz", "peak_ratio"}``.
+    """
+
+    cells: list
+    where: list
+    energy: np.ndarray
+    total_excess: float
+    max_z: float
+    kappa: float
+    spectra: dict = field(default_factory=dict)
+    mask: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def significant(self) -> bool:
+        """True if any bin is significantly above the noise floor."""
+        return self.max_z > Z_CELL
+
+
+def _bin(values, edges):
+    return np.clip(np.searchsorted(edges, values, side="right") - 1, 0, len(edges) - 2)
+
+
+def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) -> WhereMap:
+    """The residual map of the usable intervals (or of ``rows``)."""
+    rows = np.flatnonzero(res.usable) if rows is None else rows[res.usable[rows]]
+    kappa = correlation_length(prep.kernel)
+    z2 = (res.r[rows] / res.floor[rows]) ** 2 - 1.0
+    zone = prep.zone[rows]
+    beta = prep.cmd[rows, 4]
+    speed = np.linalg.norm(prep.y_smooth[rows, 6:9], axis=1)
+    bb, sb = _bin(beta, BETA_EDGES), _bin(speed, SPEED_EDGES)
+    key = (zone * 4 + bb) * 4 + sb
+    n = np.bincount(key, minlength=48)
+    cells = []
+    energy = np.zeros((6, 3))
+    max_z = 0.0
+    mask = np.zeros((len(res.r), 6), dtype=bool)
+    for d, dof in enumerate(DOFS):
+        ex = np.bincount(key, weights=z2[:, d], minlength=48)
+        sig = np.zeros(48, dtype=bool)
+        for k in np.flatnonzero(n):
+            zn, b, s = k // 16, (k // 4) % 4, k % 4
+            zscore = ex[k] / math.sqrt(2 * kappa * n[k])
+            max_z = max(max_z, zscore)
+            cells.append({
+                "dof": dof, "medium": ZONES[zn],
+                "beta": [BETA_EDGES[b], BETA_EDGES[b + 1]], "speed": [SPEED_EDGES[s], SPEED_EDGES[s + 1]],
+                "n": int(n[k]), "excess": float(ex[k]), "z": float(zscore),
+            })
+            if zscore > Z_CELL:
+                energy[d, zn] += ex[k]
+                sig[k] = True
+        mask[rows, d] = sig[key]
+    total = float(energy.sum())
+    where = []
+    if total > 0:
+        for d, dof in enumerate(DOFS):
+            for zn in range(3):
+                if energy[d, zn] > 0:
+                    where.append({"dof": dof, "medium": ZONES[zn], "share": float(energy[d, zn] / total)})
+        where.sort(key=lambda e: -e["share"])
+    wm = WhereMap(cells, where, energy, total, float(max_z), kappa, mask=mask)
+    wm.spectra = _spectra(prep, res, wm)
+    return wm
+
+
+def _runs(mask: np.ndarray):
+    """(start, stop) of the runs of True in ``mask``."""
+    d = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
+
+
+def _spectra(prep: Prepared, res: Residuals, wm: WhereMap, min_run: float = 4.0) -> dict:
+    out = {}
+    dt = float(np.median(prep.h))
+    for entry in wm.where[:4]:
+        d, zn = DOFS.index(entry["dof"]), ZONES.index(entry["medium"])
+        mask = res.usable & (prep.zone[:-1] == zn)
+        runs = [(a, b) for a, b in _runs(mask) if (b - a) * dt >= min_run]
+        if not runs:
+            continue
+        nper = int(min(1024, min(b - a for a, b in runs)))
+        psds, weights = [], []
+        for a, b in runs:
+            f, p = welch(res.r[a:b, d], fs=1.0 / dt, nperseg=nper)
+            psds.append(p)
+            weights.append(b - a)
+        psd = np.average(psds, axis=0, weights=weights)
+        band = (f > 0.1) & (f < 10.0)
+        if not band.any():
+            continue
+        i = int(np.flatnonzero(band)[np.argmax(psd[band])])
+        ratio = float(psd[i] / max(np.median(psd[band]), 1e-300))
+        out[(entry["dof"], entry["medium"])] = {"f": f, "psd": psd, "peak_hz": float(f[i]), "peak_ratio": ratio}
+    return out

@@ -1,0 +1,157 @@
+"""The gap diagnosis on synthetic logs whose effect is withheld (emcee-style statistical tests).
+
+Each log is made by ``alioth synth --effect E --seed S`` (the standard mission flown closed loop
+on the truth plant with E switched on, dithered commands, sensor noise) and diagnosed by
+``alioth diagnose`` WITHOUT being told E. Each test asserts that the tool names the effect, the
+fitted parameters lie within the stated tolerance of the truth (``model.effects.TRUTH``), the
+simulation error on held-out windows shrinks by at least 0.6 once the effect is added, and the
+residual map is led by the medium and DOF where the effect acts.
+
+Identifiable from the standard mission (the tolerances below follow from it):
+
+* quadratic_damping: Z_ww (heave speeds up to 0.35 m/s underwater, 1 m/s at the plunge) within
+  a few per cent; X_uu (surge underwater below 5 cm/s), Y_vv, K_pp, M_qq, N_rr (small rates)
+  only weakly: they scatter by tens of per cent between seeds, so only their sign and order of
+  magnitude are checked.
+* air_drag, beta_hydrodynamics, servo_lag, partial_submersion: every parameter.
+* motor_lag: Q_max_water well; tau_m_water within 20 % and tau_m_air within 25 % (the state of
+  propellers entering the water still spinning at air speeds depends on the entry time, known
+  to a few ms from the noisy depth).
+* surface_thrust_loss: eta_out and w_surf, from the take-offs only; eta_in NOT (the controller
+  idles the propellers while they enter the water, so there is no thrust to lose). The mission
+  has a single take-off, and an effect seen once cannot be validated on held-out segments:
+  this log flies the mission twice (``--repeat 2``).
+* parameter_error: all seven (m, I_xxf, I_yyf, I_zzf, z_gf, K_0T, K_1T).
+
+Logs are synthesised once per module (one seed each) and cached on disk for the session.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from analysis.cli import main
+from model.effects import EFFECTS, TRUTH
+
+SEEDS = {  # fixed seeds, distinct per log
+    "none": 11, "quadratic_damping": 12, "air_drag": 13, "beta_hydrodynamics": 14, "motor_lag": 15,
+    "servo_lag": 16, "partial_submersion": 17, "surface_thrust_loss": 18, "parameter_error": 19,
+    "surface_waves": 20, "quadratic_damping,motor_lag": 21, "air_drag,servo_lag": 22,
+    "partial_submersion,surface_waves": 23,
+}
+REPEAT = {"surface_thrust_loss": 2}
+
+#: relative tolerance per fitted parameter; None: weakly identifiable, only 0 <= fit <= 3 truth
+#: (their scatter between seeds is tens of per cent: see the module docstring)
+TOLERANCE = {
+    "quadratic_damping": {"Z_ww": 0.05, "Y_vv": None, "K_pp": None, "M_qq": None, "N_rr": None, "X_uu": None},
+    "air_drag": {"X_uu_air": 0.1, "Y_vv_air": 0.1, "Z_ww_air": 0.1},
+    "beta_hydrodynamics": {"c_unit": 0.05},
+    "motor_lag": {"tau_m_air": 0.25, "tau_m_water": 0.2, "Q_max_water": 0.1},
+    "servo_lag": {"tau_servo": 0.05},
+    "partial_submersion": {"h_sub": 0.1},
+    "surface_thrust_loss": {"eta_out": 0.3, "w_surf": 0.3, "eta_in": None},
+    "parameter_error": {"m": 0.02, "I_xxf": 0.1, "I_yyf": 0.1, "I_zzf": 0.15, "z_gf": 0.1, "K_0T": 0.03,
+                        "K_1T": 0.05},
+}
+#: media and DOFs where each effect acts: the first entry of ``where`` must be one of them
+ACTS = {
+    "quadratic_damping": ({"water", "transition"}, set("uvwpqr")),
+    "air_drag": ({"air"}, set("uvw")),
+    "beta_hydrodynamics": ({"water", "transition"}, set("uvwpqr")),
+    "motor_lag": ({"air", "transition", "water"}, set("uvwpqr")),
+    "servo_lag": ({"water", "transition"}, set("uvwpqr")),
+    "partial_submersion": ({"transition"}, {"w"}),
+    "surface_thrust_loss": ({"transition"}, {"w"}),
+    "parameter_error": ({"air", "transition", "water"}, {"w", "p", "q", "r"}),
+}
+MIN_SHRINK = 0.6
+
+
+@pytest.fixture(scope="module")
+def diagnosed(tmp_path_factory):
+    """``name -> (diagnosis JSON, truth JSON)``, each log synthesised and diagnosed once."""
+    root = tmp_path_factory.mktemp("gap_logs")
+    cache: dict = {}
+
+    def get(name: str):
+        if name not in cache:
+            log = root / f"{name.replace(',', '+')}.csv"
+            out = root / f"{name.replace(',', '+')}.json"
+            args = ["synth", "--effect", name, "--out", str(log), "--seed", str(SEEDS[name])]
+            if name in REPEAT:
+                args += ["--repeat", str(REPEAT[name])]
+            assert main(args) == 0
+            assert main(["diagnose", str(log), "--json", str(out)]) == 0
+            truth = json.loads((root / f"{log.name}.truth.json").read_text())
+            cache[name] = (json.loads(out.read_text()), truth)
+        return cache[name]
+
+    return get
+
+
+@pytest.mark.parametrize("effect", EFFECTS)
+def test_effect_is_named_fitted_and_closes_the_gap(diagnosed, effect):
+    result, truth = diagnosed(effect)
+    assert result["verdict"] == "explained", result["tests"]
+    assert result["cause"] == effect
+    assert result["causes"] == [effect]
+    fitted = result["model"]["params"]
+    for name, tol in TOLERANCE[effect].items():
+        true = TRUTH[effect][name]
+        assert truth["truth"][name] == true
+        if tol is None:
+            assert 0.0 <= fitted[name] <= 3.0 * true, (name, fitted[name], true)
+        else:
+            assert abs(fitted[name] - true) <= tol * abs(true), (name, fitted[name], true, tol)
+    assert result["gap"]["shrink"] >= MIN_SHRINK, result["gap"]
+    media, dofs = ACTS[effect]
+    lead = result["where"][0]
+    assert lead["medium"] in media and lead["dof"] in dofs, result["where"][:3]
+    best = result["candidates"][0]
+    assert best["name"] == effect and best["held_out_explained"] >= 0.8
+
+
+def test_no_effect_is_no_gap(diagnosed):
+    result, _ = diagnosed("none")
+    assert result["verdict"] == "no_gap"
+    assert result["cause"] is None and result["causes"] == []
+    assert result["where"] == []
+    assert result["gap"]["before"] <= 3 * result["gap"]["floor"]
+
+
+def test_out_of_library_effect_is_not_explained_by_a_wrong_cause(diagnosed):
+    result, truth = diagnosed("surface_waves")
+    assert truth["effects"] == ["surface_waves"]
+    assert result["verdict"] in ("unexplained", "partly_explained")
+    if result["verdict"] == "unexplained":
+        assert result["cause"] is None
+    # a periodic force: the residual's spectrum peaks at the wave frequency (0.7 Hz)
+    peaks = [s["peak_hz"] for s in result["spectra"] if s["peak_ratio"] > 20]
+    assert any(abs(f - truth["surface_waves"]["frequency"]) < 0.1 for f in peaks), result["spectra"]
+
+
+@pytest.mark.parametrize("pair", ["quadratic_damping,motor_lag", "air_drag,servo_lag"])
+def test_two_effects_are_both_reported(diagnosed, pair):
+    result, _ = diagnosed(pair)
+    assert set(result["causes"]) == set(pair.split(","))
+    assert result["verdict"] in ("explained", "partly_explained")
+    assert result["gap"]["shrink"] >= MIN_SHRINK
+
+
+def test_parameter_error_is_not_a_missing_term(diagnosed):
+    result, _ = diagnosed("parameter_error")
+    assert result["causes"] == ["parameter_error"]
+    others = [c for c in result["candidates"] if c["name"] != "parameter_error"]
+    assert all(c["held_out_explained"] < 0.2 for c in others), others
+
+
+def test_library_effect_with_an_unmodelled_one_is_partly_explained(diagnosed):
+    """Partial submersion (in the library) and waves (not): the library effect is named, the
+    verdict says a remainder is left (the waves keep the simulation gap open)."""
+    result, _ = diagnosed("partial_submersion,surface_waves")
+    assert result["verdict"] == "partly_explained"
+    assert result["cause"] == "partial_submersion"
+    assert "surface_waves" not in result["causes"]

@@ -1,0 +1,86 @@
+"""Residuals and their noise floor: the floor estimated from the data is calibrated."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis.gap.engine import Engine, euler_to_quat_np, plant_states
+from analysis.gap.logs import FlightLog
+from analysis.gap.residuals import derive_medium, noise_sigma, prepare, residuals
+from analysis.gap.where import where_map
+from model import functions
+from model.parameters import Parameters
+
+
+def test_noise_sigma_recovers_white_noise_on_a_smooth_signal():
+    rng = np.random.default_rng(0)
+    t = np.arange(20000) * 0.01
+    y = np.column_stack([np.sin(0.7 * t), 3 * np.cos(0.2 * t)]) + rng.normal(0, [0.01, 0.002], (len(t), 2))
+    assert np.allclose(noise_sigma(y), [0.01, 0.002], rtol=0.05)
+
+
+def test_engine_matches_the_model_function():
+    rng = np.random.default_rng(2)
+    P = Parameters().replace(X_uu=3.0, tau_m_air=0.05)
+    y = rng.normal(0, 0.3, (50, 12))
+    x = plant_states(y, rng.uniform(0, 1200, (50, 4)), rng.uniform(-1.5, 1.5, 50))
+    u = np.column_stack([x[:, 13:17] * 1.01, x[:, 17]])
+    medium = rng.integers(0, 3, 50).astype(float)
+    a = Engine().acc(x, u, P.vector(), medium)
+    f = functions.get("plant_rhs")
+    for k in (0, 17, 49):
+        u11 = np.r_[u[k], np.zeros(6)]
+        ref = np.array(f(x[k], u11, P.vector(), medium[k])).ravel()[7:13]
+        assert np.allclose(a[k], ref, rtol=1e-12, atol=1e-12)
+
+
+def test_euler_quaternion_round_trip():
+    from analysis.gap.ulog import _euler_of_quat
+
+    eul = np.array([[0.1, -0.2, 2.5], [-1.0, 0.4, -3.0]])
+    assert np.allclose(_euler_of_quat(euler_to_quat_np(eul)), eul)
+
+
+def test_derive_medium_hysteresis():
+    P = Parameters()
+    z = np.array([-0.1, 0.0, 0.03, 0.06, 0.045, 0.041, 0.0, -0.005, -0.011])
+    assert derive_medium(z, P).tolist() == [0, 1, 1, 2, 2, 1, 1, 1, 0]
+
+
+@pytest.fixture(scope="module")
+def nominal_log():
+    from analysis.gap.synth import synth
+
+    return synth((), seed=3, duration=40.0)
+
+
+def test_floor_is_calibrated_where_the_model_is_right(nominal_log):
+    """No effect: the residual in units of its floor has unit RMS (within 10 %) in air and water,
+    and the residual map finds no significant bin."""
+    prep = prepare(nominal_log.log)
+    res = residuals(prep, Engine())
+    z = res.r / res.floor
+    for medium in (0, 2):
+        sel = res.usable & (prep.zone[:-1] == medium)
+        if sel.sum() > 500:
+            rms = np.sqrt((z[sel] ** 2).mean(axis=0))
+            assert np.all(np.abs(rms - 1.0) < 0.12), (medium, rms)
+    assert not where_map(prep, res).significant
+
+
+def test_noise_levels_estimated_from_the_log(nominal_log):
+    prep = prepare(nominal_log.log)
+    true = nominal_log.meta["noise"]
+    assert prep.sigma[6:9] == pytest.approx(true["velocity"], rel=0.1)
+    assert prep.sigma[9:12] == pytest.approx(true["rate"], rel=0.1)
+    assert prep.sigma[3:5] == pytest.approx(true["angle"], rel=0.15)
+
+
+def test_too_sparse_log_is_not_diagnosed_silently():
+    log = FlightLog(np.arange(10.0), np.zeros((10, 12)), np.zeros((10, 5)))
+    from analysis.gap.logs import validate
+    from analysis.gap.errors import ShortLogError
+
+    with pytest.raises(ShortLogError):
+        validate(log)
