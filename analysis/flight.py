@@ -9,7 +9,6 @@ import numpy as np
 from model import functions
 from model.effects import NX_PLANT
 from model.frames import euler_to_quat
-from model.media import medium_of_depth  # noqa: F401  (documented twin of the FMU's start medium)
 from model.parameters import Parameters
 
 from .simulate import Simulator

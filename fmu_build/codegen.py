@@ -84,11 +84,7 @@ def active_states(f: ca.Function) -> int:
 def c_functions(spec: ModelSpec) -> list[ca.Function]:
     """The Functions to generate, with their C names (see the module table)."""
     n = spec.sizes
-    x = ca.SX.sym("x", n["nx"])
-    u = ca.SX.sym("u", n["nu"])
-    p = ca.SX.sym("p", n["np"])
-    s = ca.SX.sym("s", n["ns"])
-    medium = ca.SX.sym("medium")
+    x, u, p, s, medium = spec.symbols().values()
     dx = ca.SX.sym("dx", n["nx"])
     du = ca.SX.sym("du", n["nu"])
     dp = ca.SX.sym("dp", n["np"])

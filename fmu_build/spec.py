@@ -108,6 +108,12 @@ class ModelSpec:
             "ns": self.initial_state.size1_in(0),
         }
 
+    def symbols(self) -> dict[str, ca.SX]:
+        """Fresh SX symbols sized for the spec: ``x, u, p, s`` (start vector), ``medium``."""
+        n = self.sizes
+        return {"x": ca.SX.sym("x", n["nx"]), "u": ca.SX.sym("u", n["nu"]), "p": ca.SX.sym("p", n["np"]),
+                "s": ca.SX.sym("s", n["ns"]), "medium": ca.SX.sym("medium")}
+
     def check(self) -> "ModelSpec":
         """Check that the Functions and the table agree; return self.
 
@@ -141,10 +147,9 @@ class ModelSpec:
             got_out = [f.size1_out(i) * f.size2_out(i) for i in range(f.n_out())]
             if got_in != ins or got_out != outs:
                 raise SpecError(f"Function {name!r}: expected inputs {ins} -> {outs} but got {got_in} -> {got_out}")
-        x = ca.SX.sym("x", n["nx"])
-        u = ca.SX.sym("u", n["nu"])
-        p = ca.SX.sym("p", n["np"])
-        y = self.outputs(x, u, p)
+        sym = self.symbols()
+        x = sym["x"]
+        y = self.outputs(x, sym["u"], sym["p"])
         for v in t.of_kind("output"):
             if v.state is not None and not ca.is_equal(y[v.index], x[v.state]):
                 raise SpecError(f"output {v.name!r} is declared to be state {v.state} but outputs() computes it otherwise")

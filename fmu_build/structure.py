@@ -50,12 +50,7 @@ def _rows(expr, wrt) -> tuple[tuple[int, ...], ...]:
 
 def dependencies(spec: ModelSpec) -> Dependencies:
     """Structural dependencies of the spec's derivatives, outputs and initial unknowns."""
-    n = spec.sizes
-    x = ca.SX.sym("x", n["nx"])
-    u = ca.SX.sym("u", n["nu"])
-    p = ca.SX.sym("p", n["np"])
-    s = ca.SX.sym("s", n["ns"])
-    medium = ca.SX.sym("medium")
+    x, u, p, s, medium = spec.symbols().values()
     xdot = spec.rhs(x, u, p, medium)
     y = spec.outputs(x, u, p)
     x0 = spec.initial_state(s, p, u)

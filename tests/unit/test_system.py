@@ -1,7 +1,5 @@
 """The quaternion and Euler forms are one model; the hybrid rhs picks the medium by depth."""
 
-import math
-
 import numpy as np
 import pytest
 
