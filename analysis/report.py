@@ -449,6 +449,25 @@ def render_html(doc: list) -> str:
             f"<style>{_CSS}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
 
 
+MISSION_FIGURES = {
+    "mission_position.png": "Position and depth over the standard mission (media shaded).",
+    "mission_attitude.png": "Attitude over the standard mission.",
+    "mission_motors.png": "Motor speed commands over the standard mission.",
+    "mission_beta.png": "Tilt command over the standard mission.",
+}
+
+
+def _mission_section(out: Path) -> list:
+    """The plots of ``alioth mission`` found in ``out`` (``make demo`` flies it first), if any."""
+    found = [name for name in MISSION_FIGURES if (out / name).is_file()]
+    if not found:
+        return []
+    doc = [("h2", "The standard mission through the FMU"),
+           ("p", "Flown by `alioth mission` through build/MirsAlioth.fmu with fmpy (co-simulation, 10 ms "
+                 "communication steps, the mission's controller in the loop); trajectory in mission.csv.")]
+    return doc + [("img", name, MISSION_FIGURES[name]) for name in found]
+
+
 def write_report(out: str | Path = "out", n: int = 181, params: Parameters | None = None) -> list[Path]:
     """Compute, plot and write the report.
 
@@ -475,7 +494,7 @@ def write_report(out: str | Path = "out", n: int = 181, params: Parameters | Non
         path = out / FIG_DIR / name
         fn(data, path)
         paths.append(path)
-    doc = build_document(data)
+    doc = build_document(data) + _mission_section(out)
     md, ht = out / "report.md", out / "report.html"
     md.write_text(render_markdown(doc), encoding="utf-8")
     ht.write_text(render_html(doc), encoding="utf-8")
