@@ -299,22 +299,26 @@ class CandidateResult:
             return np.where(ex > 0, (self.chi0_ho - self.chi_ho) / ex, np.nan)
 
 
-def _fit_point(ctx: FitContext, cand: Candidate, point: Point, train: np.ndarray) -> Table:
-    """Tables at ``point`` linearised at the all-training fit (Gauss-Newton iterated)."""
-    theta = cand.start()
+def _fit_point(ctx: FitContext, cand: Candidate, point: Point, train: np.ndarray,
+               start: dict | None = None) -> Table:
+    """Tables at ``point`` linearised at the all-training fit (Gauss-Newton iterated from
+    ``start``, the fit at a neighbouring point where the search has one, else the candidate's
+    start values; it stops once a step moves no parameter by 1e-3 of its typical range, the
+    table then linearised where that last step begins)."""
+    theta = dict(start) if start else cand.start()
     table = ctx.table(cand, point, theta)
     if not cand.linear:
         return table
     if cand.iterations == 1:
         return table  # exactly linear: the expansion at the start is exact
+    typical = np.array([cand.scale(n) for n in cand.linear])
     for _ in range(cand.iterations):
         delta = _solve(table, train, cand)
+        if np.max(np.abs(delta) / typical) < 1e-3:
+            break
         theta = {n: float(np.clip(theta[n] + float(dv), *cand.bounds.get(n, (-np.inf, np.inf))))
                  for n, dv in zip(cand.linear, delta)}
         table = ctx.table(cand, point, theta)
-        typical = np.array([cand.scale(n) for n in cand.linear])
-        if np.max(np.abs(delta) / typical) < 1e-3:
-            break
     return table
 
 
@@ -324,11 +328,17 @@ def fit_candidate(ctx: FitContext, cand: Candidate) -> CandidateResult:
     train_all = seg.training()
     tables: dict = {}
 
+    warm: dict = {}  # the last point's fit: the next point of a search is near it
+
     def evaluate(point: Point) -> float:
         if point not in tables:
-            tables[point] = _fit_point(ctx, cand, point, train_all)
+            tables[point] = _fit_point(ctx, cand, point, train_all, warm.get("theta"))
         t = tables[point]
-        return float(_chi2(t, train_all, _solve(t, train_all, cand)).sum())
+        delta = _solve(t, train_all, cand)
+        if cand.iterations > 1:
+            warm["theta"] = {n: float(np.clip(t.theta[n] + float(d), *cand.bounds.get(n, (-np.inf, np.inf))))
+                             for n, d in zip(cand.linear, delta)}
+        return float(_chi2(t, train_all, delta).sum())
 
     if cand.search is not None:
         cand.search(evaluate)
