@@ -103,6 +103,9 @@ CASES: tuple[Case, ...] = (
     Case("frame_enu", "refuse", faults=(_WHITE, ("enu", {})), note="ENU position and heading"),
     Case("frame_flu", "refuse", faults=(_WHITE, ("body_flu", {})), note="body FLU"),
     Case("frame_degrees", "refuse", faults=(_WHITE, ("degrees", {})), note="Euler angles in degrees"),
+    # appended (the cases' noise streams are drawn by their index)
+    _effect("ventilation_twice", "surface_thrust_loss", "ventilation", mission="twice",
+            note="ventilation, the mission flown twice: two take-offs"),
 )
 CASE_NAMES = tuple(c.name for c in CASES)
 

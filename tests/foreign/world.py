@@ -34,7 +34,7 @@ __all__ = ["Flight", "FlightResult", "fly", "mission", "STATE_COLUMNS", "COMMAND
 STATE_COLUMNS = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
 COMMAND_COLUMNS = ["omega1", "omega2", "omega3", "omega4", "beta"]
 OMEGA_MAX = {"dry": 2500.0, "wet": 150.0}
-MISSIONS = ("standard", "tilts")
+MISSIONS = ("standard", "tilts", "twice")
 
 
 @dataclass(frozen=True)
@@ -92,6 +92,9 @@ def mission(name: str):
         wps = tuple(replace(w, beta=0.75 * w.beta,
                             beta_end=None if w.beta_end is None else 0.75 * w.beta_end) for w in m.waypoints)
         return replace(m, waypoints=wps)
+    if name == "twice":  # flown twice back to back (it ends where it starts): two of each crossing
+        wps = m.waypoints + tuple(replace(w, t=w.t + m.duration) for w in m.waypoints)
+        return replace(m, waypoints=wps, duration=2 * m.duration)
     raise ValueError(f"unknown mission {name!r}; known: {', '.join(MISSIONS)}")
 
 

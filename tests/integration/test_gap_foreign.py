@@ -37,6 +37,9 @@ EFFECTS = {
     "motor_dynamics": ("motor_lag", {"air", "water", "transition"}),
     "servo_rate": ("servo_lag", {"water", "transition"}),
     "parameter_error": ("parameter_error", {"air", "water", "transition"}),
+    # a ventilating propeller is seen at each take-off: two flights, so that it can be validated
+    # on a held-out one (at seed 9011 it is `unexplained`, no cause named)
+    "ventilation_twice": ("surface_thrust_loss", {"transition"}),
 }
 FRAMES = ("frame_altitude", "frame_z_w", "frame_enu", "frame_flu")
 
