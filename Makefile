@@ -20,6 +20,8 @@ fmu: build/MirsAlioth.fmu
 demo: build/MirsAlioth.fmu
 	$(BIN)/alioth mission --fmu build/MirsAlioth.fmu --out out
 	$(BIN)/alioth report --out out
+	$(BIN)/alioth synth --effect motor_lag --seed 1 --out out/flight.csv
+	$(BIN)/alioth diagnose out/flight.csv --json out/diagnosis.json --report out/diagnosis.html
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -n auto --dist loadfile
