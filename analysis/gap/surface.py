@@ -42,9 +42,9 @@ from .engine import Engine, euler_to_quat_np, plant_states
 from .flightlog import FlightLog
 from .inputs import motor_speeds
 from .quat import rot_of_quat
-from .residuals import noise_sigma
+from .residuals import derive_medium, noise_sigma
 
-__all__ = ["CLIP", "FUSE_S", "GAIN_MIN", "SurfaceEstimate", "Surface", "fused_depth", "media_of_depth",
+__all__ = ["CLIP", "FUSE_S", "GAIN_MIN", "SurfaceEstimate", "Surface", "fused_depth",
            "estimate_surface", "resolve_surface"]
 
 #: Largest contribution of one DOF of one interval to the cost (in units of its noise, squared).
@@ -140,21 +140,6 @@ def fused_depth(log: FlightLog, window: float = FUSE_S) -> np.ndarray:
     return zint + uniform_filter1d(y[:, 2] - zint, n, mode="nearest")
 
 
-def media_of_depth(d: np.ndarray, P) -> np.ndarray:
-    """The media (15) with hysteresis along depths ``d``, as :func:`model.media.next_medium`
-    from the memoryless medium of the first depth: one Schmitt trigger per boundary (entered at
-    the boundary, left ``z_hyst`` above it), vectorised."""
-    zd, zh = P["z_delta"], P["z_hyst"]
-    out = np.zeros(len(d), dtype=int)
-    idx = np.arange(len(d))
-    for b in (0.0, zd):
-        state = np.where(d >= b, 1, np.where(d < b - zh, 0, -1))
-        state[0] = int(d[0] >= b)
-        last = np.maximum.accumulate(np.where(state >= 0, idx, 0))
-        out += state[last]
-    return out
-
-
 class _Cost:
     """The chi-square of the logged velocity increments given a surface level (see the module
     docstring), from the nominal model's increments in each medium computed once."""
@@ -182,12 +167,12 @@ class _Cost:
         return np.minimum(((dnu - inc) / self.sig) ** 2, CLIP).sum(axis=-1)
 
     def media(self, s: float) -> np.ndarray:
-        return media_of_depth(self.zf - s, self.P)
+        return derive_medium(self.zf - s, self.P)
 
     def per_interval(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cost of every interval, the media, and the intervals with a switch inside."""
         d = self.zf - s
-        m = media_of_depth(d, self.P)
+        m = derive_medium(d, self.P)
         c = self.pure[m[:-1], self.k]
         sw = np.flatnonzero(m[:-1] != m[1:])
         if len(sw):

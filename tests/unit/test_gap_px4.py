@@ -17,8 +17,6 @@ from scipy.spatial.transform import Rotation
 from analysis.cli import main
 from analysis.gap.errors import ChannelError, NoSourceError
 from analysis.gap.flightlog import SIGMA_COLUMNS, FlightLog
-from analysis.gap.residuals import derive_medium
-from analysis.gap.surface import media_of_depth
 from analysis.gap.ulog import read_ulog
 from analysis.gap.ulogwrite import ULogWriter
 from model.parameters import Parameters
@@ -268,14 +266,6 @@ def test_options_for_ulogs_only_are_refused_on_a_csv(tmp_path, flight, capsys):
     assert main(["diagnose", str(_write(tmp_path, flight, "v1.8"))]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no source for beta: looked for actuator_servos.control[0]" in err
-
-
-def test_vectorised_media_equal_the_switching_logic():
-    P = Parameters()
-    rng = np.random.default_rng(3)
-    for _ in range(5):
-        d = np.cumsum(rng.normal(0, 0.01, 3000)) + rng.uniform(-0.05, 0.1)
-        assert np.array_equal(media_of_depth(d, P), derive_medium(d, P))
 
 
 def test_the_writer_refuses_unknown_types_and_undefined_topics(tmp_path):

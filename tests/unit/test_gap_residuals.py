@@ -36,16 +36,36 @@ def test_engine_matches_the_model_function():
 
 
 def test_euler_quaternion_round_trip():
-    from analysis.gap.ulog import _euler_of_quat
+    from analysis.gap.quat import euler_of_quat
 
     eul = np.array([[0.1, -0.2, 2.5], [-1.0, 0.4, -3.0]])
-    assert np.allclose(_euler_of_quat(euler_to_quat_np(eul)), eul)
+    assert np.allclose(euler_of_quat(euler_to_quat_np(eul)), eul)
 
 
 def test_derive_medium_hysteresis():
     P = Parameters()
     z = np.array([-0.1, 0.0, 0.03, 0.06, 0.045, 0.041, 0.0, -0.005, -0.011])
     assert derive_medium(z, P).tolist() == [0, 1, 1, 2, 2, 1, 1, 1, 0]
+
+
+@pytest.mark.parametrize("over", [{}, {"z_hyst": 0.0}, {"z_hyst": 0.03, "z_delta": 0.02}, {"z_hyst": 0.08}])
+def test_derive_medium_steps_the_models_switching_logic(over):
+    """The vectorised sequence equals :func:`model.media.next_medium` (the CasADi expression of
+    (15)) stepped sample after sample, from the first depth's medium or from a given one,
+    hysteresis bands overlapping or not."""
+    from model.media import medium_of_depth, next_medium
+
+    P = Parameters().replace(**over)
+    rng = np.random.default_rng(3)
+    for trial in range(4):
+        d = np.cumsum(rng.normal(0, 0.01, 600)) + rng.uniform(-0.05, 0.1)
+        start = None if trial % 2 == 0 else int(rng.integers(0, 3))
+        cur = int(medium_of_depth(d[0], P)) if start is None else start
+        ref = []
+        for z in d:
+            cur = int(next_medium(cur, z, P))
+            ref.append(cur)
+        assert derive_medium(d, P, start).tolist() == ref
 
 
 @pytest.fixture(scope="module")
