@@ -42,6 +42,7 @@ from .attribution import CAUSE_SHRINK, EXPLAINED_SHRINK, THRESHOLDS, Attribution
 from .engine import Engine
 from .logs import STATE_COLUMNS, FlightLog
 from .measured import fit_measured
+from .noise import log_sigmas
 from .residuals import Prepared, Residuals, model_change, prepare, residuals
 from .sanity import Refusals, refuse
 from .segments import Segments, make_segments
@@ -209,16 +210,9 @@ def _surface_json(s: Surface | None) -> dict:
 def _noise_compare(res: Residuals, log: FlightLog) -> dict:
     """Per state column: the noise estimated from the data and the estimator's own (the
     median of the log's ``sigma_*`` column), where the log has it."""
-    out = {}
-    for j, c in enumerate(STATE_COLUMNS):
-        col = log.extra.get(f"sigma_{c}")
-        if col is None:
-            continue
-        col = np.asarray(col, dtype=float)
-        col = col[np.isfinite(col) & (col > 0)]
-        if len(col):
-            out[c] = {"data": float(res.data_noise.sigma[j]), "log": float(np.median(col))}
-    return out
+    own = log_sigmas(log.extra)
+    return {c: {"data": float(res.data_noise.sigma[j]), "log": own[c]}
+            for j, c in enumerate(STATE_COLUMNS) if c in own}
 
 
 def _gap(s: ShrinkResult) -> dict:

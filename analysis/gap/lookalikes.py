@@ -23,7 +23,7 @@ import numpy as np
 from .attribution import Attribution
 from .engine import Engine
 from .residuals import DOFS, Prepared, Residuals, model_change, predicted_increments, smooth
-from .where import BETA_EDGES, SPEED_EDGES, ZONES, bin_key
+from .where import bin_cell, bin_key
 
 __all__ = ["MARGIN", "TILTS", "HINTS", "lookalikes"]
 
@@ -62,10 +62,7 @@ def _where_they_differ(prep: Prepared, diff: np.ndarray) -> dict:
     energy = np.stack([np.bincount(key, weights=diff[rows, d] ** 2, minlength=48) for d in range(6)])
     d, k = np.unravel_index(int(np.argmax(energy)), energy.shape)
     n = max(int(np.sum(key == k)), 1)
-    zn, b, s = k // 16, (k // 4) % 4, k % 4
-    return {"dof": DOFS[d], "medium": ZONES[zn], "beta": [BETA_EDGES[b], BETA_EDGES[b + 1]],
-            "speed": [SPEED_EDGES[s], SPEED_EDGES[s + 1]], "z_rms": float(math.sqrt(energy[d, k] / n)),
-            "samples": n}
+    return {"dof": DOFS[d], **bin_cell(int(k)), "z_rms": float(math.sqrt(energy[d, k] / n)), "samples": n}
 
 
 def _at_tilts(prep: Prepared, res: Residuals, engine: Engine, a: dict, b: dict):

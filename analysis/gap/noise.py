@@ -60,6 +60,7 @@ __all__ = [
     "residual_correlation",
     "full_floor_variance",
     "floor_uncertainty",
+    "log_sigmas",
     "with_log_sigmas",
     "F_HIGH",
     "K_MAX_S",
@@ -166,7 +167,8 @@ def _structure(k: np.ndarray, ks: np.ndarray) -> np.ndarray:
     return np.array([_mad_var(c[K:] - c[:-K]) for K in ks])
 
 
-def _runs(mask: np.ndarray):
+def runs(mask: np.ndarray) -> list:
+    """``(start, stop)`` of the runs of True in ``mask``."""
     d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
 
@@ -176,7 +178,7 @@ def median_psd(x: np.ndarray, mask: np.ndarray, dt: float):
     ``mask``; ``(f, psd, n_segments)`` (``psd`` is None with fewer than 4 segments)."""
     nper = int(2 ** math.ceil(math.log2(max(SEGMENT_S / dt, 16))))
     parts = []
-    for a, b in _runs(mask):
+    for a, b in runs(mask):
         for s in range(a, b - nper + 1, nper // 2):
             parts.append(x[s:s + nper])
     if len(parts) < 4:
@@ -361,6 +363,23 @@ def residual_correlation(acov_e: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     return A / A[len(A) // 2] if A[len(A) // 2] > 0 else A
 
 
+def log_sigmas(extra: dict) -> dict:
+    """State column -> the median over the log of the estimator's own standard deviation (its
+    ``sigma_*`` column's finite, positive values), for the columns the log has."""
+    from .flightlog import STATE_COLUMNS
+
+    out = {}
+    for c in STATE_COLUMNS:
+        values = extra.get(f"sigma_{c}")
+        if values is None:
+            continue
+        values = np.asarray(values, dtype=float)
+        values = values[np.isfinite(values) & (values > 0)]
+        if len(values):
+            out[c] = float(np.median(values))
+    return out
+
+
 def with_log_sigmas(model: NoiseModel, sigmas: dict) -> tuple[NoiseModel, list]:
     """The noise model with each column's total standard deviation taken from the
     estimator's own variances in the log (``sigma_x`` ... columns, their median over the log),
@@ -371,15 +390,11 @@ def with_log_sigmas(model: NoiseModel, sigmas: dict) -> tuple[NoiseModel, list]:
 
     white, coloured = model.white.copy(), model.coloured.copy()
     used = []
+    targets = log_sigmas(sigmas)
     for j, c in enumerate(STATE_COLUMNS):
-        values = sigmas.get(f"sigma_{c}")
-        if values is None:
+        if c not in targets:
             continue
-        values = np.asarray(values, dtype=float)
-        values = values[np.isfinite(values) & (values > 0)]
-        if len(values) == 0:
-            continue
-        target = float(np.median(values))
+        target = targets[c]
         total = float(model.sigma[j])
         if total > 0:
             white[j], coloured[j] = white[j] * target / total, coloured[j] * target / total

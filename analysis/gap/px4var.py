@@ -24,8 +24,9 @@ columns                                sources, in order
 
 Covariance layouts: the 24-state EKF (``states[0..23]``) orders its states quaternion 0-3,
 velocity NED 4-6, position NED 7-9 (then biases, magnetic field, wind); the 25-state one
-rotation error 0-2, velocity 3-5, position 6-8 in ``covariances``. These columns are data only:
-the diagnosis's noise floor is estimated from the data (docs/diagnosis.md).
+rotation error 0-2, velocity 3-5, position 6-8 in ``covariances``. The diagnosis's noise floor
+is estimated from the data unless ``--noise log`` asks for these columns' standard deviations
+(:func:`analysis.gap.noise.with_log_sigmas`, docs/diagnosis.md).
 """
 
 from __future__ import annotations

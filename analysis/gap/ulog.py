@@ -20,7 +20,6 @@ import numpy as np
 from .errors import LogFormatError
 from .flightlog import FlightLog
 from .px4 import OMEGA_SCALE, READ_TOPICS, Options, Topics, build_log
-from .quat import euler_of_quat as _euler_of_quat  # noqa: F401 - kept for its users
 from .quat import rot_of_quat
 from .ulogwrite import ULogWriter
 

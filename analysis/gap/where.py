@@ -27,10 +27,11 @@ import numpy as np
 from scipy.signal import welch
 from scipy.stats import chi2, norm
 
+from .noise import runs
 from .residuals import DOFS, Prepared, Residuals
 
-__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "bin_key", "periodic_remainder",
-           "PERIODIC_LEVEL", "PERIODIC_NARROW"]
+__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "bin_key", "bin_cell",
+           "periodic_remainder", "PERIODIC_LEVEL", "PERIODIC_NARROW"]
 
 ZONES = ("air", "transition", "water")
 BETA_EDGES = (-math.pi / 2 - 1e-6, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2 + 1e-6)
@@ -100,6 +101,13 @@ def bin_key(prep: Prepared, rows: np.ndarray) -> np.ndarray:
     return (prep.zone[rows] * 4 + bb) * 4 + sb
 
 
+def bin_cell(k: int) -> dict:
+    """The zone, tilt and speed ranges of joint bin ``k`` (:func:`bin_key`)."""
+    zn, b, s = k // 16, (k // 4) % 4, k % 4
+    return {"medium": ZONES[zn], "beta": [BETA_EDGES[b], BETA_EDGES[b + 1]],
+            "speed": [SPEED_EDGES[s], SPEED_EDGES[s + 1]]}
+
+
 def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) -> WhereMap:
     """The residual map of the usable intervals (or of ``rows``)."""
     rows = np.flatnonzero(res.usable) if rows is None else rows[res.usable[rows]]
@@ -115,14 +123,10 @@ def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) ->
         ex = np.bincount(key, weights=z2[:, d], minlength=48)
         sig = np.zeros(48, dtype=bool)
         for k in np.flatnonzero(n):
-            zn, b, s = k // 16, (k // 4) % 4, k % 4
+            zn = k // 16
             zscore = _significance(ex[k], n[k], float(res.kappa_eff(zn, d, n[k])))
             max_z = max(max_z, zscore)
-            cells.append({
-                "dof": dof, "medium": ZONES[zn],
-                "beta": [BETA_EDGES[b], BETA_EDGES[b + 1]], "speed": [SPEED_EDGES[s], SPEED_EDGES[s + 1]],
-                "n": int(n[k]), "excess": float(ex[k]), "z": float(zscore),
-            })
+            cells.append({"dof": dof, **bin_cell(k), "n": int(n[k]), "excess": float(ex[k]), "z": float(zscore)})
             if zscore > Z_CELL:
                 energy[d, zn] += ex[k]
                 sig[k] = True
@@ -140,21 +144,15 @@ def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) ->
     return wm
 
 
-def _runs(mask: np.ndarray):
-    """(start, stop) of the runs of True in ``mask``."""
-    d = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
-    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
-
-
 def _run_spectrum(x: np.ndarray, mask: np.ndarray, dt: float, min_run: float, max_segment: int):
     """Welch spectrum of ``x`` over the runs of ``mask`` of at least ``min_run`` seconds,
     averaged with the runs' lengths as weights; ``(f, psd)``, or None without such a run."""
-    runs = [(a, b) for a, b in _runs(mask) if (b - a) * dt >= min_run]
-    if not runs:
+    long_runs = [(a, b) for a, b in runs(mask) if (b - a) * dt >= min_run]
+    if not long_runs:
         return None
-    nper = int(min(max_segment, min(b - a for a, b in runs)))
+    nper = int(min(max_segment, min(b - a for a, b in long_runs)))
     psds, weights = [], []
-    for a, b in runs:
+    for a, b in long_runs:
         f, p = welch(x[a:b], fs=1.0 / dt, nperseg=nper)
         psds.append(p)
         weights.append(b - a)
