@@ -184,16 +184,30 @@ def test_a_periodic_remainder_is_named_in_the_notes(diagnosed):
     assert any(abs(float(n.split()[4]) - f) < 0.1 for n in periodic), periodic
 
 
-def test_look_alikes_are_reported_with_what_tells_them_apart(diagnosed):
-    """On the quadratic-damping log other terms explain nearly as much: each look-alike is a
-    non-cause within 10 % of the cause's share, with where the two differ most and advice."""
-    result, _ = diagnosed("quadratic_damping")
-    shares = {c["name"]: c["held_out_explained"] for c in result["candidates"]}
-    for a in result["lookalikes"]:
-        assert a["of"] in result["causes"] and a["name"] not in result["causes"]
-        assert a["held_out_explained"] >= shares[a["of"]] - 0.1 - 1e-9
-        assert a["differ_most"]["dof"] in "uvwpqr" and a["advice"]
-        assert len(a["tilts"]) == 7
+def test_look_alikes_are_reported_with_what_tells_them_apart():
+    """On a quadratic-damping log a parameter error and a tilt-dependent damping explain much
+    of the held-out excess too (about 85 % and 73 %, against the cause's 100 %: beyond the
+    default margin of 10 %, so the JSON lists none). With the margin widened to 30 %, every
+    non-cause within it, and only those, is reported beside the cause, with where the two
+    differ most, the tilts compared, and advice."""
+    from analysis.gap.diagnose import Settings, diagnose
+    from analysis.gap.engine import Engine
+    from analysis.gap.lookalikes import TILTS, lookalikes
+    from analysis.gap.synth import synth
+
+    d = diagnose(synth(("quadratic_damping",), seed=SEEDS["quadratic_damping"]).log, settings=Settings(ceiling=False))
+    causes = d.attribution.causes
+    assert causes == ["quadratic_damping"], causes
+    share = {r.name: r.held_out_explained for r in d.attribution.singles}
+    margin = 0.3
+    expected = {n for n, v in share.items() if n not in causes and v >= max(share[causes[0]] - margin, 0.25)}
+    assert expected, share  # the test has look-alikes to find
+    found = lookalikes(d.prep, d.res, d.attribution, Engine(), margin=margin)
+    assert {a["name"] for a in found} == expected
+    for a in found:
+        assert a["of"] == causes[0] and a["held_out_explained"] == pytest.approx(share[a["name"]])
+        assert a["differ_most"]["dof"] in "uvwpqr" and a["differ_most"]["samples"] > 0 and a["advice"]
+        assert len(a["tilts"]) == len(TILTS) == 7
 
 
 def test_every_named_cause_shrinks_the_gap_where_it_acts(diagnosed):
