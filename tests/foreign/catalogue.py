@@ -14,7 +14,7 @@ library's own synthetic tests use seeds 1-23, so no log here repeats one of thei
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -138,8 +138,3 @@ def make_log(c: Case | str, seed: int, tmp_dir) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     log.to_csv(path, index=False, float_format="%.10g")
     return path
-
-
-def shortened(c: Case, **flight_changes) -> Case:
-    """``c`` with its flight changed (e.g. ``duration=20`` for a quick log)."""
-    return replace(c, flight=replace(c.flight, **flight_changes))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 
 from .effects import (AirDrag, HullDrag, MotorDynamics, ServoRate, SphereHull, TiltDamping,
                       Ventilation, Waves)
@@ -61,8 +61,3 @@ class PlantConfig:
         if unknown:
             raise KeyError(f"unknown effects {unknown}; known: {', '.join(EFFECT_FIELDS)}")
         return replace(self, **{n: EFFECT_FIELDS[n]() for n in names})
-
-    def effects_on(self) -> list[str]:
-        """Names of the effects switched on (parameter errors as ``parameter_error``)."""
-        on = [f.name for f in fields(self) if f.name in EFFECT_FIELDS and getattr(self, f.name) is not None]
-        return on + (["parameter_error"] if self.overrides else [])

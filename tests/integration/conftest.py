@@ -107,9 +107,32 @@ def vr(model_description) -> dict:
     return {v.name: v.valueReference for v in model_description.modelVariables}
 
 
-def compile_c(sources, output: Path, include: Path, libs=(), flags=("-O2",)) -> Path:
-    """Compile a C program with strict warnings (raises with the compiler output)."""
-    cc = shutil.which("gcc") or shutil.which("cc")
+@pytest.fixture(scope="session")
+def md3(fmu3_path):
+    """The FMI 3.0 FMU's model description (fmpy)."""
+    from fmpy import read_model_description
+
+    return read_model_description(str(fmu3_path))
+
+
+@pytest.fixture(scope="session")
+def vr3(md3) -> dict:
+    """The FMI 3.0 FMU's value reference by variable name."""
+    return {v.name: v.valueReference for v in md3.modelVariables}
+
+
+@pytest.fixture()
+def raw3(fmu3_lib, md3):
+    """A fresh ctypes binding of the FMI 3.0 library (:class:`fmi3raw.RawFMU3`)."""
+    from fmi3raw import RawFMU3
+
+    return RawFMU3(fmu3_lib, md3.guid)
+
+
+def compile_c(sources, output: Path, include: Path, libs=(), flags=("-O2",), cc=None) -> Path:
+    """Compile a C program with strict warnings (raises with the compiler output); ``cc``
+    default: the host's gcc (or cc)."""
+    cc = cc or shutil.which("gcc") or shutil.which("cc")
     cmd = [cc, "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", *flags, f"-I{include}",
            *map(str, sources), "-o", str(output), *libs]
     proc = subprocess.run(cmd, capture_output=True, text=True)

@@ -6,6 +6,8 @@ from __future__ import annotations
 import ctypes
 from pathlib import Path
 
+from conftest import doubles, vrs
+
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 
 LOG = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
@@ -47,16 +49,6 @@ _PROTOTYPES = {
     "fmi3DoStep": (I, [P, D, D, B, P, P, P, P]),
     "fmi3EnterConfigurationMode": (I, [P]),
 }
-
-
-def doubles(values):
-    values = list(values)
-    return (ctypes.c_double * max(1, len(values)))(*values)
-
-
-def vrs(values):
-    values = list(values)
-    return (ctypes.c_uint * max(1, len(values)))(*values)
 
 
 class RawFMU3:

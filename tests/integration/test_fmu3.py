@@ -13,28 +13,11 @@ import subprocess
 import numpy as np
 import pytest
 from conftest import CS, RawFMU, doubles, vrs
-from fmi3raw import DISCARD, ERROR, OK, RawFMU3
+from fmi3raw import DISCARD, ERROR, OK
 
 G = 9.80665
 T_DROP = math.sqrt(2 * 0.5 / G)  # free fall from z = -0.5 m to the surface
 OUT = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
-
-
-@pytest.fixture(scope="module")
-def md3(fmu3_path):
-    from fmpy import read_model_description
-
-    return read_model_description(str(fmu3_path))
-
-
-@pytest.fixture(scope="module")
-def vr3(md3):
-    return {v.name: v.valueReference for v in md3.modelVariables}
-
-
-@pytest.fixture()
-def raw3(fmu3_lib, md3) -> RawFMU3:
-    return RawFMU3(fmu3_lib, md3.guid)
 
 
 def test_validate_fmu_reports_no_problem(fmu3_path):

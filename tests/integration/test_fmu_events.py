@@ -12,7 +12,7 @@ import ctypes
 import numpy as np
 import pytest
 from conftest import ME, EventInfo, doubles, vrs
-from fmi3raw import OK, RawFMU3
+from fmi3raw import OK
 
 from fmu_build.spec import default_spec
 
@@ -77,18 +77,13 @@ def test_fmi2_event_changes_the_medium_not_the_states(raw, vr, model, z0, z1, be
     f.fmi2FreeInstance(c)
 
 
-def test_fmi3_event_changes_the_medium_not_the_states(fmu3_lib, fmu3_path, model):
-    from fmpy import read_model_description
-
-    md = read_model_description(str(fmu3_path))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    raw3 = RawFMU3(fmu3_lib, md.guid)
+def test_fmi3_event_changes_the_medium_not_the_states(raw3, vr3, model):
     f = raw3.f
     c = raw3.model_exchange()
-    raw3.initialize(c, {"z_start": -1e-3, "w_start": 0.3}, vr)
+    raw3.initialize(c, {"z_start": -1e-3, "w_start": 0.3}, vr3)
     assert raw3.update_discrete_states(c)[0] == OK and f.fmi3EnterContinuousTimeMode(c) == OK
     u = np.array([300.0, 310.0, 290.0, 305.0, 0.4] + [0.0] * 6)
-    assert raw3.set(c, [vr["omega"], vr["beta"], vr["tau_ext"]], u) == OK
+    assert raw3.set(c, [vr3["omega"], vr3["beta"], vr3["tau_ext"]], u) == OK
     x = doubles([0.0] * NX)
     assert f.fmi3GetContinuousStates(c, x, NX) == OK
     x = np.array(x[:NX])
@@ -98,7 +93,7 @@ def test_fmi3_event_changes_the_medium_not_the_states(fmu3_lib, fmu3_path, model
     status, need, terminate, nominals, values, timed, _ = raw3.update_discrete_states(c)
     assert status == OK and (need, terminate, nominals, values, timed) == (False,) * 5
     medium = (ctypes.c_int * 1)()
-    assert f.fmi3GetInt32(c, vrs([vr["medium"]]), 1, medium, 1) == OK and medium[0] == 1
+    assert f.fmi3GetInt32(c, vrs([vr3["medium"]]), 1, medium, 1) == OK and medium[0] == 1
     assert f.fmi3EnterContinuousTimeMode(c) == OK
     xdot = doubles([0.0] * NX)
     assert f.fmi3GetContinuousStateDerivatives(c, xdot, NX) == OK

@@ -18,7 +18,6 @@ import pytest
 SKIP_ENV = "ALIOTH_SKIP_WINDOWS"
 MINGW = "x86_64-w64-mingw32-gcc"
 OBJDUMP = "x86_64-w64-mingw32-objdump"
-STRICT = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O2")
 
 
 @dataclass(frozen=True)
@@ -57,11 +56,10 @@ def require_tools(need_wine: bool = True) -> Tools:
 
 
 def compile_exe(tools: Tools, sources, output: Path, include: Path) -> Path:
-    """A Windows program, compiled with mingw-w64 and strict warnings."""
-    cmd = [tools.gcc, *STRICT, f"-I{include}", *map(str, sources), "-o", str(output)]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    assert proc.returncode == 0, f"compilation failed: {' '.join(cmd)}\n{proc.stderr}"
-    return output
+    """A Windows program, compiled with mingw-w64 and the host programs' strict warnings."""
+    from conftest import compile_c
+
+    return compile_c(sources, output, include, cc=tools.gcc)
 
 
 def dll_info(tools: Tools, dll: Path) -> tuple[list[str], list[str]]:
