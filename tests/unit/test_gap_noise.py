@@ -11,25 +11,26 @@ import math
 
 import numpy as np
 import pytest
-from scipy.signal import lfilter
 
 from analysis.gap.kinematics import kinematic_increments
 from analysis.gap.noise import estimate, floor_uncertainty
+from coloured import ar1
 
 SIGMA = np.array([0.005] * 3 + [0.001, 0.001, 0.002] + [0.01] * 6)
 DT = 0.01
 
 
 @pytest.fixture(scope="module")
-def flight():
+def synthetic():
+    """A nominal flight (seed 17) and its noisy log."""
     from analysis.gap.synth import synth
 
-    return synth((), seed=17).flight
+    return synth((), seed=17)
 
 
-def _ar1(shape, tau, rng):
-    a = math.exp(-DT / tau)
-    return lfilter([math.sqrt(1 - a * a)], [1, -a], rng.standard_normal(shape), axis=0)
+@pytest.fixture(scope="module")
+def flight(synthetic):
+    return synthetic.flight
 
 
 def _fit(flight, noise):
@@ -61,7 +62,7 @@ def test_coloured_noise_is_recovered_with_its_time_constant(flight):
     """First-order filtered noise, 0.15 s: each column's standard deviation within 8 % and
     its time constant within 20 %; a white part of at most 5 % of the variance."""
     rng = np.random.default_rng(6)
-    m = _fit(flight, _ar1(flight.y.shape, 0.15, rng))
+    m = _fit(flight, ar1(flight.y.shape, 0.15, DT, rng))
     assert np.allclose(m.sigma, SIGMA, rtol=0.08)
     assert np.allclose(m.tau, 0.15, rtol=0.2), m.tau
     assert np.all(m.white**2 < 0.05 * SIGMA**2)
@@ -72,7 +73,7 @@ def test_white_plus_coloured_noise_is_split(flight):
     within 20 %, except for roll and pitch (totals within 20 %, split not checked): their
     integrated rate noise, ten times their own per second, blurs them."""
     rng = np.random.default_rng(7)
-    noise = (rng.standard_normal(flight.y.shape) + _ar1(flight.y.shape, 0.3, rng)) / math.sqrt(2)
+    noise = (rng.standard_normal(flight.y.shape) + ar1(flight.y.shape, 0.3, DT, rng)) / math.sqrt(2)
     m = _fit(flight, noise)
     half = SIGMA / math.sqrt(2)
     split = np.array([0, 1, 2, 5, 6, 7, 8, 9, 10, 11])
@@ -89,7 +90,7 @@ def test_velocity_colour_is_seen_through_the_positions(flight):
     spectrum; the positions stay essentially white."""
     rng = np.random.default_rng(8)
     noise = rng.standard_normal(flight.y.shape)
-    noise[:, 6:] = _ar1((len(flight.y), 6), 0.2, rng)
+    noise[:, 6:] = ar1((len(flight.y), 6), 0.2, DT, rng)
     m = _fit(flight, noise)
     assert np.allclose(m.coloured[6:], SIGMA[6:], rtol=0.1)
     assert np.allclose(m.tau[6:], 0.2, rtol=0.25), m.tau
@@ -101,7 +102,7 @@ def test_floor_uncertainty_is_small_for_white_noise_and_larger_for_coloured(flig
     kernel = np.hanning(33)[1:-1]
     kernel /= kernel.sum()
     out = []
-    for noise in (rng.standard_normal(flight.y.shape), _ar1(flight.y.shape, 0.15, rng)):
+    for noise in (rng.standard_normal(flight.y.shape), ar1(flight.y.shape, 0.15, DT, rng)):
         y = flight.y + noise * SIGMA
         e = np.diff(noise[:, 6:12] * SIGMA[6:12], axis=0)
         out.append(floor_uncertainty(flight.t, y, e, np.ones(len(e), dtype=bool), kernel))
@@ -110,16 +111,15 @@ def test_floor_uncertainty_is_small_for_white_noise_and_larger_for_coloured(flig
     assert 0.01 < coloured.max() < 0.2
 
 
-def test_the_estimators_own_variances_set_the_floor(flight):
+def test_the_estimators_own_variances_set_the_floor(synthetic):
     """With the log's ``sigma_*`` columns twice the true noise, ``noise_source="log"`` doubles
     the floor (the prediction noise aside, within 3 %); the data's own estimate stays the truth
     (within 6 %), so the report can compare the two."""
     from analysis.gap.engine import Engine
     from analysis.gap.flightlog import STATE_COLUMNS, FlightLog
     from analysis.gap.residuals import prepare, residuals
-    from analysis.gap.synth import synth
 
-    s = synth((), seed=17)
+    s = synthetic
     truth = s.log.y - s.flight.y
     sig = truth.std(axis=0)
     extra = {f"sigma_{c}": np.full(len(s.log.t), 2 * sig[j]) for j, c in enumerate(STATE_COLUMNS)}

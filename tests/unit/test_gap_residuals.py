@@ -11,6 +11,7 @@ from analysis.gap.residuals import derive_medium, noise_sigma, prepare, residual
 from analysis.gap.where import where_map
 from model import functions
 from model.parameters import Parameters
+from coloured import ar1
 
 
 def test_noise_sigma_recovers_white_noise_on_a_smooth_signal():
@@ -75,14 +76,6 @@ def nominal_log():
     return synth((), seed=3, duration=40.0)
 
 
-def _coloured(shape, tau, dt, rng):
-    """Unit-variance first-order filtered noise (an estimator's output)."""
-    from scipy.signal import lfilter
-
-    a = np.exp(-dt / tau)
-    return lfilter([np.sqrt(1 - a * a)], [1, -a], rng.standard_normal(shape), axis=0)
-
-
 @pytest.fixture(scope="module")
 def nominal_flights():
     """Three noise-free flights of the nominal plant (seeds 3, 4, 5)."""
@@ -102,7 +95,7 @@ def test_floor_is_calibrated_where_the_model_is_right(nominal_flights, colour):
     for flight in nominal_flights:
         truth = flight.flight.y
         sig = np.asarray(flight.log.y - truth).std(axis=0)
-        n = rng.standard_normal(truth.shape) if colour == "white" else _coloured(truth.shape, 0.15, 0.01, rng)
+        n = rng.standard_normal(truth.shape) if colour == "white" else ar1(truth.shape, 0.15, 0.01, rng)
         log = FlightLog(flight.log.t, truth + n * sig, flight.log.cmd, {}, colour)
         prep = prepare(log)
         res = residuals(prep, Engine())
