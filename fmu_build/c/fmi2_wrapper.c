@@ -97,20 +97,11 @@ typedef struct {
     char escaped[2 * sizeof ((FmuInstance *)0)->message + 1];
 } Instance2;
 
-/* The logger takes a printf format: double every '%' of the finished message. */
-static void escape(const char *in, char *out, size_t size) {
-    size_t j = 0;
-    for (; *in && j + 2 < size; in++) {
-        out[j++] = *in;
-        if (*in == '%') out[j++] = '%';
-    }
-    out[j] = '\0';
-}
-
+/* The logger takes a printf format: every '%' of the finished message is doubled. */
 static void sink(FmuInstance *in, FmuStatus status, const char *category, const char *message) {
     Instance2 *in2 = (Instance2 *)in;
     if (!in2->cb.logger) return;
-    escape(message, in2->escaped, sizeof in2->escaped);
+    fmu_escape(message, '%', in2->escaped, sizeof in2->escaped);
     in2->cb.logger(in2->cb.componentEnvironment, in->name, (fmi2Status)status, category, in2->escaped);
 }
 
@@ -118,7 +109,7 @@ static void sink(FmuInstance *in, FmuStatus status, const char *category, const 
 static void log_callbacks(const fmi2CallbackFunctions *cb, fmi2String name, const char *message) {
     char escaped[1025];
     if (!cb || !cb->logger) return;
-    escape(message, escaped, sizeof escaped);
+    fmu_escape(message, '%', escaped, sizeof escaped);
     cb->logger(cb->componentEnvironment, name ? name : "?", fmi2Error, fmu_category_name(LOG_STATUS_ERROR), escaped);
 }
 

@@ -79,26 +79,17 @@ const FmuCall FMI3_CALLS[F3_COUNT] = {
 };
 
 /* FMI 3.0 messages may name variables as #<valueReference>#: a literal '#' is written "##". */
-static void escape(const char *in, char *out, size_t size) {
-    size_t j = 0;
-    for (; *in && j + 2 < size; in++) {
-        out[j++] = *in;
-        if (*in == '#') out[j++] = '#';
-    }
-    out[j] = '\0';
-}
-
 static void sink(FmuInstance *in, FmuStatus status, const char *category, const char *message) {
     Instance3 *in3 = (Instance3 *)in;
     if (!in3->log) return;
-    escape(message, in3->escaped, sizeof in3->escaped);
+    fmu_escape(message, '#', in3->escaped, sizeof in3->escaped);
     in3->log(in3->env, (fmi3Status)status, category, in3->escaped);
 }
 
 void fmi3_log_early(fmi3InstanceEnvironment env, fmi3LogMessageCallback logMessage, const char *message) {
     char escaped[1025];
     if (!logMessage) return;
-    escape(message, escaped, sizeof escaped);
+    fmu_escape(message, '#', escaped, sizeof escaped);
     logMessage(env, fmi3Error, fmu_category_name(LOG_STATUS_ERROR), escaped);
 }
 

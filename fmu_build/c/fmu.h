@@ -129,6 +129,9 @@ const char *fmu_interface_name(int iface);
 void fmu_log(FmuInstance *in, FmuStatus status, int category, const char *fmt, ...) FMU_PRINTF(4, 5);
 int fmu_log_enabled(const FmuInstance *in, int category);
 const char *fmu_category_name(int category);
+/* Copy in to out (size bytes, size >= 1, always terminated), writing every `special` twice:
+ * '%' for an FMI 2.0 logger (a printf format), '#' for FMI 3.0 (#<valueReference># names). */
+void fmu_escape(const char *in, char special, char *out, size_t size);
 FmuStatus fmu_set_debug_logging(FmuInstance *in, const FmuCall *f, int on, size_t n, const char *const categories[]);
 
 /* lifecycle.c -------------------------------------------------------------------------------- */

@@ -8,6 +8,15 @@
 
 static const char *const CATEGORY_NAMES[MODEL_N_LOG_CATEGORIES] = MODEL_LOG_CATEGORY_NAMES;
 
+void fmu_escape(const char *in, char special, char *out, size_t size) {
+    size_t j = 0;
+    for (; *in && j + 2 < size; in++) {
+        out[j++] = *in;
+        if (*in == special) out[j++] = special;
+    }
+    out[j] = '\0';
+}
+
 const char *fmu_category_name(int category) {
     return (category >= 0 && category < MODEL_N_LOG_CATEGORIES) ? CATEGORY_NAMES[category] : "logAll";
 }
