@@ -11,13 +11,10 @@ void fmu_log_switch(FmuInstance *in, double t, int from, int to) {
     fmu_log(in, FMU_OK, LOG_EVENTS, "t = %.17g: medium %d -> %d", t, from, to);
 }
 
-FmuStatus fmu_update_discrete(FmuInstance *in, int *changed) {
+void fmu_update_discrete(FmuInstance *in) {
     const int from = in->model.d.medium;
-    const int switched = model_update_medium(&in->model);
-    if (switched) fmu_log_switch(in, in->model.d.time, from, in->model.d.medium);
-    if (changed) *changed = switched;
+    if (model_update_medium(&in->model)) fmu_log_switch(in, in->model.d.time, from, in->model.d.medium);
     /* the switching logic is idempotent: one iteration reaches the fixed point */
-    return FMU_OK;
 }
 
 FmuStatus fmu_set_time(FmuInstance *in, const FmuCall *f, double time) {

@@ -320,7 +320,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo) {
     BEGIN(F_NewDiscreteStates);
     if (!in) return fmi2Error;
     if (fmu_null(in, CALL(F_NewDiscreteStates), "eventInfo", eventInfo)) return fmi2Error;
-    (void)fmu_update_discrete(in, NULL);
+    fmu_update_discrete(in);
     eventInfo->newDiscreteStatesNeeded = fmi2False;
     eventInfo->terminateSimulation = fmi2False;
     eventInfo->nominalsOfContinuousStatesChanged = fmi2False;

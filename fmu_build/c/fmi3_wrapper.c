@@ -203,7 +203,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
         fmu_null(in, f, "valuesOfContinuousStatesChanged", valuesOfContinuousStatesChanged) ||
         fmu_null(in, f, "nextEventTimeDefined", nextEventTimeDefined) || fmu_null(in, f, "nextEventTime", nextEventTime))
         return fmi3Error;
-    (void)fmu_update_discrete(in, NULL);
+    fmu_update_discrete(in);
     *discreteStatesNeedUpdate = fmi3False; /* the switching logic is idempotent */
     *terminateSimulation = fmi3False;
     *nominalsOfContinuousStatesChanged = fmi3False;

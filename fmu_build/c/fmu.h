@@ -167,9 +167,9 @@ const VarInfo *fmu_lookup(FmuInstance *in, const FmuCall *f, VarType t, unsigned
 
 /* exchange.c --------------------------------------------------------------------------------- */
 
-/* The switching logic at the current state (event mode); the medium is the only discrete
- * state and the continuous states never jump: *changed (may be NULL) is 1 if the medium changed. */
-FmuStatus fmu_update_discrete(FmuInstance *in, int *changed);
+/* The switching logic at the current state (event mode), a switch logged; the medium is the
+ * only discrete state and the continuous states never jump. */
+void fmu_update_discrete(FmuInstance *in);
 FmuStatus fmu_set_time(FmuInstance *in, const FmuCall *f, double time);
 FmuStatus fmu_set_states(FmuInstance *in, const FmuCall *f, const double x[], size_t nx);
 typedef enum { VEC_DERIVATIVES, VEC_INDICATORS, VEC_STATES, VEC_NOMINALS } FmuVector;
