@@ -187,6 +187,19 @@ def _scalar_variable(v: Variable, idx: dict[str, int], table) -> ET.Element:
     return sv
 
 
+def _append_units_categories_experiment(root: ET.Element, variables: Sequence[Variable]) -> None:
+    """Append UnitDefinitions (the units of the Real ``variables``), LogCategories and
+    DefaultExperiment to ``root``: the same elements in FMI 2.0 and 3.0."""
+    units = ET.SubElement(root, "UnitDefinitions")
+    for unit in sorted({v.unit for v in variables if v.unit and v.type == "Real"}):
+        u = ET.SubElement(units, "Unit", name=unit)
+        ET.SubElement(u, "BaseUnit", {k: str(e) for k, e in base_units(unit).items()})
+    cats = ET.SubElement(root, "LogCategories")
+    for name, desc in LOG_CATEGORIES:
+        ET.SubElement(cats, "Category", name=name, description=desc)
+    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="10.0", stepSize="0.01")
+
+
 def model_description(spec: ModelSpec, sources: Sequence[str], guid: str, version: str = "0.1.0") -> str:
     """``modelDescription.xml`` of the spec.
 
@@ -216,14 +229,7 @@ def model_description(spec: ModelSpec, sources: Sequence[str], guid: str, versio
         files = ET.SubElement(el, "SourceFiles")
         for name in sources:
             ET.SubElement(files, "File", name=name)
-    units = ET.SubElement(root, "UnitDefinitions")
-    for unit in sorted({v.unit for v in t.variables if v.unit and v.type == "Real"}):
-        u = ET.SubElement(units, "Unit", name=unit)
-        ET.SubElement(u, "BaseUnit", {k: str(e) for k, e in base_units(unit).items()})
-    cats = ET.SubElement(root, "LogCategories")
-    for name, desc in LOG_CATEGORIES:
-        ET.SubElement(cats, "Category", name=name, description=desc)
-    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="10.0", stepSize="0.01")
+    _append_units_categories_experiment(root, t.variables)
     mv = ET.SubElement(root, "ModelVariables")
     for i, v in enumerate(t.variables):
         mv.append(ET.Comment(f" index {i + 1} "))

@@ -17,7 +17,7 @@ import casadi as ca
 
 from model.variables import Variable
 
-from .describe import LOG_CATEGORIES, base_units
+from .describe import _append_units_categories_experiment, _deps, _num
 from .spec import ModelSpec
 from .structure import dependencies
 
@@ -41,10 +41,6 @@ CS_CAPABILITIES = {
     "maxOutputDerivativeOrder": "0",
 }
 TYPE_TAGS = {"Real": "Float64", "Integer": "Int32"}
-
-
-def _num(x: float) -> str:
-    return repr(float(x))
 
 
 def _start(v: Variable) -> str:
@@ -93,10 +89,6 @@ class _Refs:
 
     def known(self, src: dict) -> list[int]:
         return [self.s[j] for j in src["s"]] + [self.p[j] for j in src["p"]] + [self.u[j] for j in src["u"]]
-
-
-def _deps(refs) -> str:
-    return " ".join(str(r) for r in sorted(set(refs)))
 
 
 def _structure(spec: ModelSpec, variables: Sequence[Variable]) -> ET.Element:
@@ -166,14 +158,7 @@ def model_description(spec: ModelSpec, variables: Sequence[Variable], token: str
     })
     for tag, extra in (("ModelExchange", ME_CAPABILITIES), ("CoSimulation", CS_CAPABILITIES)):
         ET.SubElement(root, tag, {"modelIdentifier": spec.identifier, **CAPABILITIES, **extra})
-    units = ET.SubElement(root, "UnitDefinitions")
-    for unit in sorted({v.unit for v in variables if v.unit and v.type == "Real"}):
-        u = ET.SubElement(units, "Unit", name=unit)
-        ET.SubElement(u, "BaseUnit", {k: str(e) for k, e in base_units(unit).items()})
-    cats = ET.SubElement(root, "LogCategories")
-    for name, desc in LOG_CATEGORIES:
-        ET.SubElement(cats, "Category", name=name, description=desc)
-    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="10.0", stepSize="0.01")
+    _append_units_categories_experiment(root, variables)
     mv = ET.SubElement(root, "ModelVariables")
     state_vr = {i: t.state_variable(i).vr for i in range(len(t.states))}
     for v in variables:
