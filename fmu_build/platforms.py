@@ -134,11 +134,14 @@ def compile_libraries(jobs: Sequence[tuple[Platform, Path]], sources: Path, unit
         logs = [log_a, log_b]
         if len(jobs) > len(logs):
             raise ValueError(f"compile_libraries: at most {len(logs)} platforms at once, got {len(jobs)}")
-        for (target, output), log in zip(jobs, logs):
+        compilers = []  # every one looked up before any compilation starts: none is left running
+        for target, _ in jobs:
             cc = target.compiler()
             if cc is None:
                 raise BuildError(f"no C compiler for {target.name} ({' or '.join(target.compilers)}): install "
                                  f"{target.package}")
+            compilers.append(cc)
+        for (target, output), log, cc in zip(jobs, logs, compilers):
             output.parent.mkdir(parents=True, exist_ok=True)
             cmd = [cc, *CFLAGS, *target.flags, *extra_flags, "-shared", "-o", str(output),
                    *(str(sources / u) for u in units), *target.libs]
