@@ -129,6 +129,9 @@ const char *fmu_interface_name(int iface);
 void fmu_log(FmuInstance *in, FmuStatus status, int category, const char *fmt, ...) FMU_PRINTF(4, 5);
 int fmu_log_enabled(const FmuInstance *in, int category);
 const char *fmu_category_name(int category);
+/* Copy in to out (size bytes, size >= 1, always terminated), writing every `special` twice:
+ * '%' for an FMI 2.0 logger (a printf format), '#' for FMI 3.0 (#<valueReference># names). */
+void fmu_escape(const char *in, char special, char *out, size_t size);
 FmuStatus fmu_set_debug_logging(FmuInstance *in, const FmuCall *f, int on, size_t n, const char *const categories[]);
 
 /* lifecycle.c -------------------------------------------------------------------------------- */
@@ -164,9 +167,9 @@ const VarInfo *fmu_lookup(FmuInstance *in, const FmuCall *f, VarType t, unsigned
 
 /* exchange.c --------------------------------------------------------------------------------- */
 
-/* The switching logic at the current state (event mode); the medium is the only discrete
- * state and the continuous states never jump: *changed (may be NULL) is 1 if the medium changed. */
-FmuStatus fmu_update_discrete(FmuInstance *in, int *changed);
+/* The switching logic at the current state (event mode), a switch logged; the medium is the
+ * only discrete state and the continuous states never jump. */
+void fmu_update_discrete(FmuInstance *in);
 FmuStatus fmu_set_time(FmuInstance *in, const FmuCall *f, double time);
 FmuStatus fmu_set_states(FmuInstance *in, const FmuCall *f, const double x[], size_t nx);
 typedef enum { VEC_DERIVATIVES, VEC_INDICATORS, VEC_STATES, VEC_NOMINALS } FmuVector;
