@@ -46,7 +46,7 @@ from model import functions
 from model.dynamics import AIR, MEDIA, TRANSITION, WATER
 from model.parameters import NAMES, Parameters
 
-from .trim import RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, omega_max
+from .trim import RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, _check_speed, omega_max
 
 __all__ = ["MOTIONS", "MOTOR_MODES", "LevelTrim", "LevelSolver", "level_trim", "analyse_level",
            "motor_margin", "SPEED_CAP", "DEFAULT_SPEED"]
@@ -183,14 +183,7 @@ class LevelSolver:
             raise TrimError(f"unknown medium {medium!r}; known: {', '.join(MEDIUM_CODES)}")
         if motors not in MOTOR_MODES:
             raise TrimError(f"unknown motor mode {motors!r}; known: {', '.join(MOTOR_MODES)}")
-        if speed is None:
-            speed = DEFAULT_SPEED
-        try:
-            speed = float(speed)
-        except (TypeError, ValueError):
-            raise TrimError(f"speed must be a number (m/s) but was {speed!r}") from None
-        if not math.isfinite(speed):
-            raise TrimError(f"speed must be finite (m/s) but was {speed}")
+        speed = _check_speed(DEFAULT_SPEED if speed is None else speed)
         beta = None if beta is None else _check_beta(beta)
         return motion, speed, beta, MEDIUM_CODES[medium], motors
 

@@ -319,12 +319,7 @@ class Trimmer:
         if speed is None:
             speed = spec.default_speed
         else:
-            try:
-                speed = float(speed)
-            except (TypeError, ValueError):
-                raise TrimError(f"speed must be a number (m/s) but was {speed!r}") from None
-            if not math.isfinite(speed):
-                raise TrimError(f"speed must be finite (m/s) but was {speed}")
+            speed = _check_speed(speed)
             if not spec.moving and speed != 0.0:
                 raise TrimError(f"point {point!r} is station keeping and takes no speed (got {speed} m/s); "
                                 "use 'dive' or 'cruise'")
@@ -536,6 +531,17 @@ def _check_beta(beta) -> float:
         return check_beta(b)
     except ValueError as exc:
         raise TrimError(str(exc)) from None
+
+
+def _check_speed(speed) -> float:
+    """``speed`` as a float, raising :class:`TrimError` if it is not a finite number."""
+    try:
+        v = float(speed)
+    except (TypeError, ValueError):
+        raise TrimError(f"speed must be a number (m/s) but was {speed!r}") from None
+    if not math.isfinite(v):
+        raise TrimError(f"speed must be finite (m/s) but was {v}")
+    return v
 
 
 def trim(point: str, beta: float | None = None, speed: float | None = None,
