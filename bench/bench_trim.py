@@ -51,7 +51,7 @@ class _NumpyTrim:
         return self.model.rhs_euler(x, u, spec.medium)[6:12]
 
     def point(self, z, spec, beta, speed):
-        K_T = self.params["K_1T"] if spec.medium == 2 else self.params["K_0T"]
+        K_T = trim_mod._thrust_coefficient(spec.medium, self.params)
         f, phi, theta = z[:4], z[4], z[5]
         u_sq = f / K_T
         omega = np.sign(u_sq) * np.sqrt(np.abs(u_sq))

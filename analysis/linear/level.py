@@ -46,7 +46,8 @@ from model import functions
 from model.dynamics import AIR, MEDIA, TRANSITION, WATER
 from model.parameters import NAMES, Parameters
 
-from .trim import RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, _check_speed, omega_max
+from .trim import (RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, _check_speed,
+                   _thrust_coefficient, motor_margin, omega_max)
 
 __all__ = ["MOTIONS", "MOTOR_MODES", "LevelTrim", "LevelSolver", "level_trim", "analyse_level",
            "motor_margin", "SPEED_CAP", "DEFAULT_SPEED"]
@@ -144,14 +145,6 @@ class LevelTrim(TrimResult):
         if self.unbalanced is not None:
             out["unbalanced"] = dict(zip(_ROWS, map(float, self.unbalanced)))
         return out
-
-
-def motor_margin(u: np.ndarray, umax: float, motors: str) -> float:
-    """``min_i min(u_i, umax - u_i) / umax`` (forward) or ``min_i (umax - |u_i|) / umax`` (reversible),
-    ``u_i = omega_i |omega_i|``: >= 0 iff the motor speeds are within the limits."""
-    if motors == "forward":
-        return float(np.min(np.minimum(u, umax - u)) / umax)
-    return float(np.min(umax - np.abs(u)) / umax)
 
 
 class LevelSolver:
@@ -271,7 +264,7 @@ class LevelSolver:
         umax = wmax * wmax
         margin = motor_margin(u, umax, motors)
         reason = "" if margin >= 0 else self._limit_reason(omega, u, umax, wmax, med, motors)
-        K_T = self.params["K_1T"] if med == WATER else self.params["K_0T"]
+        K_T = _thrust_coefficient(med, self.params)
         residual = float(np.max(np.abs(nu_dot)))
         exists = residual < RESIDUAL_TOL
         if not exists:

@@ -55,6 +55,7 @@ __all__ = [
     "Trimmer",
     "trim",
     "omega_max",
+    "motor_margin",
 ]
 
 #: Resolution of the pitch scan (points over [-pi/2, pi/2]).
@@ -128,6 +129,14 @@ def omega_max(medium: int) -> float:
 
 def _thrust_coefficient(medium: int, params) -> float:
     return params["K_1T"] if medium == WATER else params["K_0T"]
+
+
+def motor_margin(u: np.ndarray, umax: float, motors: str) -> float:
+    """``min_i min(u_i, umax - u_i) / umax`` (forward) or ``min_i (umax - |u_i|) / umax`` (reversible),
+    ``u_i = omega_i |omega_i|``: >= 0 iff the motor speeds are within the limits."""
+    if motors == "forward":
+        return float(np.min(np.minimum(u, umax - u)) / umax)
+    return float(np.min(umax - np.abs(u)) / umax)
 
 
 @dataclass
@@ -480,7 +489,7 @@ class Trimmer:
         omega = u[0:4].copy()
         wmax = omega_max(spec.medium)
         u_sq, u_max = omega * np.abs(omega), wmax * wmax  # smooth in beta (omega ~ sqrt near 0)
-        margin = float(np.min(np.minimum(u_sq, u_max - u_sq)) / u_max)
+        margin = motor_margin(u_sq, u_max, "forward")
         reason = ""
         reversed_ = [i + 1 for i in range(4) if omega[i] < 0]
         over = [i + 1 for i in range(4) if omega[i] > wmax]
