@@ -103,7 +103,7 @@ def _run_report(args) -> int:
 
 
 def _run_stta(args) -> int:
-    from .stta import check_numerically, stta
+    from .stta import CHANNELS, check_numerically, stta
 
     table = stta(parameters_from(args))
     d = table.to_json()
@@ -114,7 +114,7 @@ def _run_stta(args) -> int:
         return 0
     for med in ("air", "water"):
         print(f"{med}: rho = K_M/K_T = {d[med]['rho'] * 1e3:.4f} mm")
-        for ch in ("roll", "pitch", "yaw", "X", "Y", "Z"):
+        for ch in CHANNELS:
             s = table[med][ch]
             acc = "" if s.beta_acceleration is None else f"; acceleration {math.degrees(s.beta_acceleration):+.4f} deg"
             chk = ""

@@ -29,14 +29,13 @@ from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from model import functions
-from model.actuation import E_PHI, E_PSI, E_THETA, E_X, E_Y, E_Z
 from model.dynamics import AIR, WATER
 from model.parameters import Parameters
 from model.system import STATES_EULER
 
 from .linearise import MOTOR_INPUTS, Linearisation, linearise, linearise_many
 from .modes import REDUCED_STATES
-from .trim import Trimmer, omega_max
+from .trim import CHANNEL_PATTERNS, Trimmer, omega_max
 
 __all__ = ["Controllability", "controllability", "LqrResult", "lqr_check", "HORIZON", "BRYSON",
            "CHANNEL_PATTERNS", "ChannelAuthority", "channel_authority", "singular_tilts", "gramian_conditioning"]
@@ -228,8 +227,6 @@ def lqr_check(lin: Linearisation, input_fraction: float = 0.25) -> LqrResult:
 # authority of each channel
 # ------------------------------------------------------------------------------------------
 
-#: Each body channel (row of the generalised force) and the motor pattern that drives it.
-CHANNEL_PATTERNS = {"X": E_X, "Y": E_Y, "Z": E_Z, "K": E_PHI, "M": E_THETA, "N": E_PSI}
 #: The trim a medium's authority is read at (one that exists at every tilt but beta = 0).
 _POINT_OF = {AIR: "hover", WATER: "station"}
 

@@ -46,6 +46,7 @@ from model import functions
 from model.dynamics import AIR, MEDIA, TRANSITION, WATER
 from model.parameters import NAMES, Parameters
 
+from .stta import ROWS
 from .trim import (RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, _check_speed,
                    _thrust_coefficient, motor_margin, omega_max)
 
@@ -63,7 +64,6 @@ DEFAULT_SPEED = 0.3
 SPEED_CAP = 10.0
 N_SCAN = 361
 N_SPEEDS = 201
-_ROWS = ("X", "Y", "Z", "K", "M", "N")
 _NAMES = {"X": "surge force X", "Y": "sway force Y", "Z": "heave force Z", "K": "roll moment K",
           "M": "pitch moment M", "N": "yaw moment N"}
 
@@ -141,9 +141,9 @@ class LevelTrim(TrimResult):
                     "tilts": [[float(a), float(b)] for a, b in self.tilts],
                     "speed_range": [[float(a), float(b)] for a, b in self.speed_range],
                     "speed_cap": SPEED_CAP,
-                    "wrench": None if self.wrench is None else dict(zip(_ROWS, map(float, self.wrench)))})
+                    "wrench": None if self.wrench is None else dict(zip(ROWS, map(float, self.wrench)))})
         if self.unbalanced is not None:
-            out["unbalanced"] = dict(zip(_ROWS, map(float, self.unbalanced)))
+            out["unbalanced"] = dict(zip(ROWS, map(float, self.unbalanced)))
         return out
 
 
@@ -293,7 +293,7 @@ class LevelSolver:
     def _unbalanced_reason(self, motion, speed, beta, med, need) -> str:
         r = need
         big = [i for i in range(6) if abs(r[i]) > 1e-12 * (1 + np.max(np.abs(r)))]
-        what = ", ".join(f"{_NAMES[_ROWS[i]]} {r[i]:+.4g} {'N' if i < 3 else 'N m'}" for i in big)
+        what = ", ".join(f"{_NAMES[ROWS[i]]} {r[i]:+.4g} {'N' if i < 3 else 'N m'}" for i in big)
         forces = [i for i in big if i < 3]
         text = f"no level {motion} at beta = {beta:.6g} rad and {speed:g} m/s: "
         if forces:

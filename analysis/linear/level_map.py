@@ -23,15 +23,12 @@ from scipy.optimize import brentq
 
 from model.parameters import Parameters
 
-from .level import MEDIUM_CODES, LevelSolver, motor_margin
+from .level import MEDIUM_CODES, MOTIONS, LevelSolver, motor_margin
 from .linearise import linearise_many
-from .modes import REDUCED_STATES, TOL
+from .modes import _KEEP, TOL
 from .trim import RESIDUAL_TOL, Trimmer, TrimResult, omega_max
 
 __all__ = ["LevelGrid", "LevelLine", "level_grid", "level_line", "near_stta", "least_stable_of"]
-
-_KEEP = [i for i, s in enumerate(("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"))
-         if s in REDUCED_STATES]
 
 
 def least_stable_of(trims, params) -> np.ndarray:
@@ -46,7 +43,7 @@ def least_stable_of(trims, params) -> np.ndarray:
 def _trim_of(solver: LevelSolver, motion, v, b, med, u) -> TrimResult:
     omega = np.sign(u) * np.sqrt(np.abs(u))
     depth = solver._prm(motion, v, b, med)[4]
-    d = np.asarray({"surge": (1, 0, 0), "sway": (0, 1, 0), "heave": (0, 0, 1)}[motion], dtype=float)
+    d = np.asarray(MOTIONS[motion], dtype=float)
     x = np.concatenate([[0, 0, depth, 0, 0, 0], v * d, [0, 0, 0]])
     return TrimResult("level", med, float(b), float(v), True, True, state=x,
                       inputs=np.concatenate([omega, [b], np.zeros(6)]))

@@ -15,13 +15,12 @@ from model.parameters import Parameters
 
 from .level_map import level_grid, level_line, near_stta
 from .modes import TOL
-from .stta import MEDIA, check_numerically, stta
+from .stta import CHANNELS, MEDIA, check_numerically, stta
 from .trim import omega_max
 
 __all__ = ["compute", "section", "to_json", "FIGURES"]
 
 FIG_DIR = "report_figures"
-_CHANNELS = ("roll", "pitch", "yaw", "X", "Y", "Z")
 _COLORS = {"K": "tab:blue", "M": "tab:red", "N": "tab:green", "X": "tab:orange", "Z": "tab:purple"}
 _LABELS = {"K": "roll K (e_phi)", "M": "pitch M (e_theta)", "N": "yaw N (e_psi)", "X": "surge X (e_x)",
            "Z": "heave Z (e_z)"}
@@ -53,13 +52,14 @@ def gramian_peaks(table, params) -> dict:
     whether it follows the moment or the acceleration STTA."""
     from scipy.optimize import minimize_scalar
 
-    from .controllability import gramian_conditioning
+    from .controllability import _POINT_OF, gramian_conditioning
     from .linearise import linearise
     from .trim import Trimmer
 
     trimmer = Trimmer(params)
     out = {}
-    for med, point in (("water", "station"), ("air", "hover")):
+    for med in ("water", "air"):
+        point = _POINT_OF[MEDIA[med][0]]
         for ch in ("roll", "pitch"):
             s = table[med][ch]
             lo = min(s.beta, s.beta_acceleration) - math.radians(1.5)
@@ -273,7 +273,7 @@ def section(data: dict) -> list:
                  "the channel (the CoG dz below the CoB and the added mass couple sway-roll and surge-pitch).")]
     rows = []
     for med in MEDIA:
-        for ch in _CHANNELS:
+        for ch in CHANNELS:
             s = t[med][ch]
             c = chk[med][ch]
             rows.append([med, ch, _deg(s.beta), s.closed_form, s.lost, "yes" if s.flips else "no",

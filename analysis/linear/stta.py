@@ -55,10 +55,12 @@ import numpy as np
 from scipy.optimize import brentq
 
 from model import functions
-from model.actuation import E_PHI, E_PSI, E_THETA, E_X, E_Y, E_Z, control_effectiveness
+from model.actuation import control_effectiveness
 from model.dynamics import AIR, WATER
 from model.parameters import Parameters
 from model.printed import control_effectiveness_printed
+
+from .trim import CHANNEL_PATTERNS
 
 __all__ = [
     "ROWS",
@@ -78,7 +80,7 @@ __all__ = [
 
 #: Rows of B_k, their motor pattern and its name.
 ROWS = ("X", "Y", "Z", "K", "M", "N")
-PATTERNS = {"X": E_X, "Y": E_Y, "Z": E_Z, "K": E_PHI, "M": E_THETA, "N": E_PSI}
+PATTERNS = CHANNEL_PATTERNS
 PATTERN_NAMES = {"X": "e_x", "Y": "e_y", "Z": "e_z", "K": "e_phi = e_y", "M": "e_theta = -e_x", "N": "e_psi"}
 #: channel -> (row, what is lost, what the pattern still does at the STTA)
 CHANNELS = {

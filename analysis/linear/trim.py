@@ -43,7 +43,7 @@ import numpy as np
 from model import functions
 from model.dynamics import AIR, MEDIA, TRANSITION, WATER
 from model.frames import rot_zyx
-from model.actuation import E_X, E_Z
+from model.actuation import E_PHI, E_PSI, E_THETA, E_X, E_Y, E_Z
 from model.parameters import LIMITS, NAMES, Parameters
 from model.system import STATES_EULER
 
@@ -56,6 +56,7 @@ __all__ = [
     "trim",
     "omega_max",
     "motor_margin",
+    "CHANNEL_PATTERNS",
 ]
 
 #: Resolution of the pitch scan (points over [-pi/2, pi/2]).
@@ -65,6 +66,9 @@ RESIDUAL_TOL = 1e-9
 _NP = len(NAMES)
 _IDX = {n: i for i, n in enumerate(NAMES)}
 _LONG_ROWS = [0, 2, 4]  # u_dot, w_dot, q_dot in nu_dot
+#: Each body channel (row of the generalised force and of B_k) and the motor pattern that drives
+#: it; :data:`.stta.PATTERNS` and :data:`.controllability.CHANNEL_PATTERNS` (here, below both).
+CHANNEL_PATTERNS = {"X": E_X, "Y": E_Y, "Z": E_Z, "K": E_PHI, "M": E_THETA, "N": E_PSI}
 
 
 class TrimError(ValueError):
