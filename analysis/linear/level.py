@@ -46,7 +46,7 @@ from model import functions
 from model.dynamics import AIR, MEDIA, TRANSITION, WATER
 from model.parameters import NAMES, Parameters
 
-from .stta import ROWS
+from .stta import ROWS, moment_stta
 from .trim import (RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, _check_speed,
                    _thrust_coefficient, motor_margin, omega_max)
 
@@ -306,10 +306,8 @@ class LevelSolver:
             text += f"with the forces balanced, a {what} is still needed that no motor pattern gives at this tilt"
         ch, row = NEEDS[motion]
         if ch is not None and not forces:
-            from .stta import stta
-
-            s = stta(self.params)["water" if med == WATER else "air"][ch]
-            text += (f"; level {motion} needs the {ch} STTA beta = {s.beta:.10g} rad ({s.closed_form}); "
+            beta_ch, closed = moment_stta("water" if med == WATER else "air", ch, self.params)
+            text += (f"; level {motion} needs the {ch} STTA beta = {beta_ch:.10g} rad ({closed}); "
                      "leave --beta out to let the tilt be solved, or see --point cruise for a pitched trim")
         return text
 

@@ -73,6 +73,7 @@ __all__ = [
     "casadi_form",
     "root_of",
     "acceleration_stta",
+    "moment_stta",
     "stta",
     "authority_curves",
     "check_numerically",
@@ -390,6 +391,26 @@ def acceleration_stta(medium: str, row: str, params: Parameters | None = None) -
     return roots[0] if len(roots) == 1 else math.nan
 
 
+def _moment_root(row: str, P: Parameters, kt: str, km: str) -> tuple[float, float, float, str]:
+    """``(S, C, beta, closed form)`` of row ``row`` by the hand derivation, with the thrust and
+    torque coefficients ``kt``, ``km`` of one medium."""
+    l, zt = P["l"], P["z_t"]
+    K_T, K_M = P[kt], P[km]
+    m = np.array([l * K_T, zt * K_T, K_M, K_T])
+    S_h, C_h = (np.array(v) for v in HAND_FORM[row])
+    S, C = float(S_h @ m), float(C_h @ m)
+    return S, C, root_of(S, C), _SIMPLE[row].format(T=kt, M=km)
+
+
+def moment_stta(medium: str, channel: str, params: Parameters | None = None) -> tuple[float, str]:
+    """``(beta, closed_form)`` of one channel's STTA in ``air`` or ``water``: the same as
+    ``stta(params)[medium][channel]``, without the rest of the table (no scans)."""
+    P = params or Parameters()
+    _, kt, km = MEDIA[medium]
+    _, _, beta, closed = _moment_root(CHANNELS[channel][0], P, kt, km)
+    return beta, closed
+
+
 def stta(params: Parameters | None = None) -> SttaTable:
     """The closed-form STTAs of every channel in air and water (module notes).
 
@@ -407,14 +428,11 @@ def stta(params: Parameters | None = None) -> SttaTable:
     entries = {}
     for med, (code, kt, km) in MEDIA.items():
         K_T, K_M = P[kt], P[km]
-        m = np.array([l * K_T, zt * K_T, K_M, K_T])
         ceff = functions.get("control_eff")
         rows = {}
         for ch, (row, lost, remaining) in CHANNELS.items():
-            S_h, C_h = (np.array(v) for v in HAND_FORM[row])
+            S, C, beta, closed = _moment_root(row, P, kt, km)
             S_c, C_c, _ = casadi_form(row)
-            S, C = float(S_h @ m), float(C_h @ m)
-            beta = root_of(S, C)
             scale = math.hypot(S, C)
             d = 1e-6
             below = _sign(S * math.sin(beta - d) + C * math.cos(beta - d), d * scale) if beta - d >= -math.pi / 2 else 0
@@ -431,7 +449,7 @@ def stta(params: Parameters | None = None) -> SttaTable:
                 acc = acceleration_stta(med, row, P)
                 acc_form = (f"l tan(beta) = {km}/{kt} {'+' if sgn > 0 else '-'} z_t + {ratio}"
                             f" (M of (7), k = {1 if code == WATER else 0})")
-            rows[ch] = Stta(med, ch, row, beta, lost, remaining, _SIMPLE[row].format(T=kt, M=km),
+            rows[ch] = Stta(med, ch, row, beta, lost, remaining, closed,
                             _ratio_text(S_c, C_c, kt, km), flips, below, above, rank, ERRATA.get(ch),
                             _printed_root(row, K_T, K_M, l, zt, beta), acc, acc_form)
         entries[med] = rows
