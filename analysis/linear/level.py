@@ -199,6 +199,17 @@ class LevelSolver:
             racc[k] = np.linalg.solve(M[k], r[k])
         return u, r, racc, B
 
+    def margins(self, motion, speeds, betas, medium, modes=MOTOR_MODES):
+        """:meth:`evaluate`, whether a level trim exists at each column (``max |M^-1 r| <
+        RESIDUAL_TOL``) and its motor margin for each motor mode of ``modes`` (-inf where none
+        exists); returns ``(u, r, r_acc, exists, {mode: margin})``."""
+        u, r, racc, _ = self.evaluate(motion, speeds, betas, medium)
+        exists = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
+        umax = omega_max(medium) ** 2
+        margin = {m: np.array([motor_margin(x, umax, m) if e else -np.inf for x, e in zip(u, exists)])
+                  for m in modes}
+        return u, r, racc, exists, margin
+
     # ---------------------------------------------------------------- solving
     def solve(self, motion: str = "surge", speed: float | None = None, beta: float | None = None,
               medium: str = "water", motors: str = "forward", ranges: bool = True) -> LevelTrim:
@@ -318,10 +329,9 @@ class LevelSolver:
     def _free_tilt(self, motion, speed, med, motors):
         """``(beta, feasible tilt intervals)``; beta None where no level trim exists at any tilt."""
         grid = np.linspace(-math.pi / 2, math.pi / 2, N_SCAN)
-        u, r, racc, _ = self.evaluate(motion, speed, grid, med)
-        exact = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
+        _, r, racc, exact, margin = self.margins(motion, speed, grid, med, (motors,))
+        margin = margin[motors]
         umax = omega_max(med) ** 2
-        margin = np.array([motor_margin(uk, umax, motors) if e else -np.inf for uk, e in zip(u, exact)])
 
         def m_at(b):
             uu, _, ra, _ = self.evaluate(motion, speed, b, med)
@@ -382,9 +392,7 @@ class LevelSolver:
             uu, _, ra, _ = self.evaluate(motion, v, beta, med)
             return motor_margin(uu[0], umax, motors) if np.max(np.abs(ra[0])) < RESIDUAL_TOL else -np.inf
 
-        u, _, racc, _ = self.evaluate(motion, speeds, np.full(len(speeds), beta), med)
-        exact = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
-        margin = np.array([motor_margin(uk, umax, motors) if e else -np.inf for uk, e in zip(u, exact)])
+        margin = self.margins(motion, speeds, np.full(len(speeds), beta), med, (motors,))[4][motors]
         return _feasible_runs(speeds, margin, m_at)
 
 

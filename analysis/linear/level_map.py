@@ -49,6 +49,17 @@ def _trim_of(solver: LevelSolver, motion, v, b, med, u) -> TrimResult:
                       inputs=np.concatenate([omega, [b], np.zeros(6)]))
 
 
+def _map(solver: LevelSolver, motion, speeds, betas, med, params):
+    """``(exists, margin_forward, margin_reversible, least_stable)`` at every ``(speed, beta)``
+    column (margins -inf, least_stable NaN where no level trim exists)."""
+    u, _, _, exists, margin = solver.margins(motion, speeds, betas, med)
+    ls = np.full(len(u), np.nan)
+    idx = np.nonzero(exists)[0]
+    if len(idx):
+        ls[idx] = least_stable_of([_trim_of(solver, motion, speeds[k], betas[k], med, u[k]) for k in idx], params)
+    return exists, margin["forward"], margin["reversible"], ls
+
+
 @dataclass
 class LevelGrid:
     """Level trims of one motion and medium on a ``(speed, beta)`` grid (rows speeds).
@@ -87,16 +98,7 @@ def level_grid(medium: str, motion: str, betas, speeds, params: Parameters | Non
     med = MEDIUM_CODES[medium]
     betas, speeds = np.asarray(betas, float), np.asarray(speeds, float)
     V, Bt = np.meshgrid(speeds, betas, indexing="ij")
-    u, _, racc, _ = solver.evaluate(motion, V.ravel(), Bt.ravel(), med)
-    exists = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
-    umax = omega_max(med) ** 2
-    mf = np.array([motor_margin(x, umax, "forward") if e else -np.inf for x, e in zip(u, exists)])
-    mr = np.array([motor_margin(x, umax, "reversible") if e else -np.inf for x, e in zip(u, exists)])
-    ls = np.full(len(u), np.nan)
-    idx = np.nonzero(exists)[0]
-    if len(idx):
-        trims = [_trim_of(solver, motion, V.ravel()[k], Bt.ravel()[k], med, u[k]) for k in idx]
-        ls[idx] = least_stable_of(trims, params)
+    exists, mf, mr, ls = _map(solver, motion, V.ravel(), Bt.ravel(), med, params)
     shape = V.shape
     return LevelGrid(medium, motion, betas, speeds, exists.reshape(shape), mf.reshape(shape), mr.reshape(shape),
                      ls.reshape(shape))
@@ -159,14 +161,7 @@ def level_line(medium: str, motion: str, speeds, params: Parameters | None = Non
     if beta is None:
         beta = solver.solve(motion, reference_speed, None, medium, "reversible", ranges=False).beta
     speeds = np.asarray(speeds, float)
-    u, _, racc, _ = solver.evaluate(motion, speeds, np.full(len(speeds), beta), med)
-    exists = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
-    umax = omega_max(med) ** 2
-    mf = np.array([motor_margin(x, umax, "forward") if e else -np.inf for x, e in zip(u, exists)])
-    mr = np.array([motor_margin(x, umax, "reversible") if e else -np.inf for x, e in zip(u, exists)])
-    ls = np.full(len(speeds), np.nan)
-    idx = np.nonzero(exists)[0]
-    ls[idx] = least_stable_of([_trim_of(solver, motion, speeds[k], beta, med, u[k]) for k in idx], params)
+    _, mf, mr, ls = _map(solver, motion, speeds, np.full(len(speeds), beta), med, params)
 
     def least(v):
         uu, _, ra, _ = solver.evaluate(motion, v, beta, med)
