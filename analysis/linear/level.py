@@ -46,7 +46,9 @@ from model import functions
 from model.dynamics import AIR, MEDIA, TRANSITION, WATER
 from model.parameters import NAMES, Parameters
 
-from .trim import RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, omega_max
+from .stta import ROWS, moment_stta
+from .trim import (RESIDUAL_TOL, PointSpec, TrimError, TrimResult, _check_beta, _check_speed,
+                   _thrust_coefficient, motor_margin, omega_max)
 
 __all__ = ["MOTIONS", "MOTOR_MODES", "LevelTrim", "LevelSolver", "level_trim", "analyse_level",
            "motor_margin", "SPEED_CAP", "DEFAULT_SPEED"]
@@ -62,7 +64,6 @@ DEFAULT_SPEED = 0.3
 SPEED_CAP = 10.0
 N_SCAN = 361
 N_SPEEDS = 201
-_ROWS = ("X", "Y", "Z", "K", "M", "N")
 _NAMES = {"X": "surge force X", "Y": "sway force Y", "Z": "heave force Z", "K": "roll moment K",
           "M": "pitch moment M", "N": "yaw moment N"}
 
@@ -140,18 +141,10 @@ class LevelTrim(TrimResult):
                     "tilts": [[float(a), float(b)] for a, b in self.tilts],
                     "speed_range": [[float(a), float(b)] for a, b in self.speed_range],
                     "speed_cap": SPEED_CAP,
-                    "wrench": None if self.wrench is None else dict(zip(_ROWS, map(float, self.wrench)))})
+                    "wrench": None if self.wrench is None else dict(zip(ROWS, map(float, self.wrench)))})
         if self.unbalanced is not None:
-            out["unbalanced"] = dict(zip(_ROWS, map(float, self.unbalanced)))
+            out["unbalanced"] = dict(zip(ROWS, map(float, self.unbalanced)))
         return out
-
-
-def motor_margin(u: np.ndarray, umax: float, motors: str) -> float:
-    """``min_i min(u_i, umax - u_i) / umax`` (forward) or ``min_i (umax - |u_i|) / umax`` (reversible),
-    ``u_i = omega_i |omega_i|``: >= 0 iff the motor speeds are within the limits."""
-    if motors == "forward":
-        return float(np.min(np.minimum(u, umax - u)) / umax)
-    return float(np.min(umax - np.abs(u)) / umax)
 
 
 class LevelSolver:
@@ -183,14 +176,7 @@ class LevelSolver:
             raise TrimError(f"unknown medium {medium!r}; known: {', '.join(MEDIUM_CODES)}")
         if motors not in MOTOR_MODES:
             raise TrimError(f"unknown motor mode {motors!r}; known: {', '.join(MOTOR_MODES)}")
-        if speed is None:
-            speed = DEFAULT_SPEED
-        try:
-            speed = float(speed)
-        except (TypeError, ValueError):
-            raise TrimError(f"speed must be a number (m/s) but was {speed!r}") from None
-        if not math.isfinite(speed):
-            raise TrimError(f"speed must be finite (m/s) but was {speed}")
+        speed = _check_speed(DEFAULT_SPEED if speed is None else speed)
         beta = None if beta is None else _check_beta(beta)
         return motion, speed, beta, MEDIUM_CODES[medium], motors
 
@@ -212,6 +198,17 @@ class LevelSolver:
             u[k], r[k] = _balance(B[k], tau[k])
             racc[k] = np.linalg.solve(M[k], r[k])
         return u, r, racc, B
+
+    def margins(self, motion, speeds, betas, medium, modes=MOTOR_MODES):
+        """:meth:`evaluate`, whether a level trim exists at each column (``max |M^-1 r| <
+        RESIDUAL_TOL``) and its motor margin for each motor mode of ``modes`` (-inf where none
+        exists); returns ``(u, r, r_acc, exists, {mode: margin})``."""
+        u, r, racc, _ = self.evaluate(motion, speeds, betas, medium)
+        exists = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
+        umax = omega_max(medium) ** 2
+        margin = {m: np.array([motor_margin(x, umax, m) if e else -np.inf for x, e in zip(u, exists)])
+                  for m in modes}
+        return u, r, racc, exists, margin
 
     # ---------------------------------------------------------------- solving
     def solve(self, motion: str = "surge", speed: float | None = None, beta: float | None = None,
@@ -278,7 +275,7 @@ class LevelSolver:
         umax = wmax * wmax
         margin = motor_margin(u, umax, motors)
         reason = "" if margin >= 0 else self._limit_reason(omega, u, umax, wmax, med, motors)
-        K_T = self.params["K_1T"] if med == WATER else self.params["K_0T"]
+        K_T = _thrust_coefficient(med, self.params)
         residual = float(np.max(np.abs(nu_dot)))
         exists = residual < RESIDUAL_TOL
         if not exists:
@@ -307,7 +304,7 @@ class LevelSolver:
     def _unbalanced_reason(self, motion, speed, beta, med, need) -> str:
         r = need
         big = [i for i in range(6) if abs(r[i]) > 1e-12 * (1 + np.max(np.abs(r)))]
-        what = ", ".join(f"{_NAMES[_ROWS[i]]} {r[i]:+.4g} {'N' if i < 3 else 'N m'}" for i in big)
+        what = ", ".join(f"{_NAMES[ROWS[i]]} {r[i]:+.4g} {'N' if i < 3 else 'N m'}" for i in big)
         forces = [i for i in big if i < 3]
         text = f"no level {motion} at beta = {beta:.6g} rad and {speed:g} m/s: "
         if forces:
@@ -320,10 +317,8 @@ class LevelSolver:
             text += f"with the forces balanced, a {what} is still needed that no motor pattern gives at this tilt"
         ch, row = NEEDS[motion]
         if ch is not None and not forces:
-            from .stta import stta
-
-            s = stta(self.params)["water" if med == WATER else "air"][ch]
-            text += (f"; level {motion} needs the {ch} STTA beta = {s.beta:.10g} rad ({s.closed_form}); "
+            beta_ch, closed = moment_stta("water" if med == WATER else "air", ch, self.params)
+            text += (f"; level {motion} needs the {ch} STTA beta = {beta_ch:.10g} rad ({closed}); "
                      "leave --beta out to let the tilt be solved, or see --point cruise for a pitched trim")
         return text
 
@@ -334,10 +329,9 @@ class LevelSolver:
     def _free_tilt(self, motion, speed, med, motors):
         """``(beta, feasible tilt intervals)``; beta None where no level trim exists at any tilt."""
         grid = np.linspace(-math.pi / 2, math.pi / 2, N_SCAN)
-        u, r, racc, _ = self.evaluate(motion, speed, grid, med)
-        exact = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
+        _, r, racc, exact, margin = self.margins(motion, speed, grid, med, (motors,))
+        margin = margin[motors]
         umax = omega_max(med) ** 2
-        margin = np.array([motor_margin(uk, umax, motors) if e else -np.inf for uk, e in zip(u, exact)])
 
         def m_at(b):
             uu, _, ra, _ = self.evaluate(motion, speed, b, med)
@@ -398,9 +392,7 @@ class LevelSolver:
             uu, _, ra, _ = self.evaluate(motion, v, beta, med)
             return motor_margin(uu[0], umax, motors) if np.max(np.abs(ra[0])) < RESIDUAL_TOL else -np.inf
 
-        u, _, racc, _ = self.evaluate(motion, speeds, np.full(len(speeds), beta), med)
-        exact = np.max(np.abs(racc), axis=1) < RESIDUAL_TOL
-        margin = np.array([motor_margin(uk, umax, motors) if e else -np.inf for uk, e in zip(u, exact)])
+        margin = self.margins(motion, speeds, np.full(len(speeds), beta), med, (motors,))[4][motors]
         return _feasible_runs(speeds, margin, m_at)
 
 

@@ -43,7 +43,7 @@ import numpy as np
 from model import functions
 from model.dynamics import AIR, MEDIA, TRANSITION, WATER
 from model.frames import rot_zyx
-from model.actuation import E_X, E_Z
+from model.actuation import E_PHI, E_PSI, E_THETA, E_X, E_Y, E_Z
 from model.parameters import LIMITS, NAMES, Parameters
 from model.system import STATES_EULER
 
@@ -55,6 +55,8 @@ __all__ = [
     "Trimmer",
     "trim",
     "omega_max",
+    "motor_margin",
+    "CHANNEL_PATTERNS",
 ]
 
 #: Resolution of the pitch scan (points over [-pi/2, pi/2]).
@@ -64,6 +66,9 @@ RESIDUAL_TOL = 1e-9
 _NP = len(NAMES)
 _IDX = {n: i for i, n in enumerate(NAMES)}
 _LONG_ROWS = [0, 2, 4]  # u_dot, w_dot, q_dot in nu_dot
+#: Each body channel (row of the generalised force and of B_k) and the motor pattern that drives
+#: it; :data:`.stta.PATTERNS` and :data:`.controllability.CHANNEL_PATTERNS` (here, below both).
+CHANNEL_PATTERNS = {"X": E_X, "Y": E_Y, "Z": E_Z, "K": E_PHI, "M": E_THETA, "N": E_PSI}
 
 
 class TrimError(ValueError):
@@ -128,6 +133,14 @@ def omega_max(medium: int) -> float:
 
 def _thrust_coefficient(medium: int, params) -> float:
     return params["K_1T"] if medium == WATER else params["K_0T"]
+
+
+def motor_margin(u: np.ndarray, umax: float, motors: str) -> float:
+    """``min_i min(u_i, umax - u_i) / umax`` (forward) or ``min_i (umax - |u_i|) / umax`` (reversible),
+    ``u_i = omega_i |omega_i|``: >= 0 iff the motor speeds are within the limits."""
+    if motors == "forward":
+        return float(np.min(np.minimum(u, umax - u)) / umax)
+    return float(np.min(umax - np.abs(u)) / umax)
 
 
 @dataclass
@@ -319,12 +332,7 @@ class Trimmer:
         if speed is None:
             speed = spec.default_speed
         else:
-            try:
-                speed = float(speed)
-            except (TypeError, ValueError):
-                raise TrimError(f"speed must be a number (m/s) but was {speed!r}") from None
-            if not math.isfinite(speed):
-                raise TrimError(f"speed must be finite (m/s) but was {speed}")
+            speed = _check_speed(speed)
             if not spec.moving and speed != 0.0:
                 raise TrimError(f"point {point!r} is station keeping and takes no speed (got {speed} m/s); "
                                 "use 'dive' or 'cruise'")
@@ -485,7 +493,7 @@ class Trimmer:
         omega = u[0:4].copy()
         wmax = omega_max(spec.medium)
         u_sq, u_max = omega * np.abs(omega), wmax * wmax  # smooth in beta (omega ~ sqrt near 0)
-        margin = float(np.min(np.minimum(u_sq, u_max - u_sq)) / u_max)
+        margin = motor_margin(u_sq, u_max, "forward")
         reason = ""
         reversed_ = [i + 1 for i in range(4) if omega[i] < 0]
         over = [i + 1 for i in range(4) if omega[i] > wmax]
@@ -536,6 +544,17 @@ def _check_beta(beta) -> float:
         return check_beta(b)
     except ValueError as exc:
         raise TrimError(str(exc)) from None
+
+
+def _check_speed(speed) -> float:
+    """``speed`` as a float, raising :class:`TrimError` if it is not a finite number."""
+    try:
+        v = float(speed)
+    except (TypeError, ValueError):
+        raise TrimError(f"speed must be a number (m/s) but was {speed!r}") from None
+    if not math.isfinite(v):
+        raise TrimError(f"speed must be finite (m/s) but was {v}")
+    return v
 
 
 def trim(point: str, beta: float | None = None, speed: float | None = None,
