@@ -37,6 +37,11 @@ effect                      term
                             water as its own hub depth ``d_i = z + (R r_i)_z`` crosses
                             ``d_switch``, ``s_i = smoothstep((d_i - d_switch) / (2 w_switch)
                             + 1/2)``, whatever the medium of the body
+``command_delay``           the commands reach the actuators ``delay_s`` later:
+                            ``omega(t) = omega_cmd(t - delay_s)``, ``beta(t) = beta_cmd(t -
+                            delay_s)``. A pure delay is not a term of an ODE: it acts on the
+                            inputs (:func:`delayed_commands`; the co-simulation FMU buffers
+                            its inputs), and ``plant_rhs`` does not see it
 ``parameter_error``         the plant's own parameter values differ from Table I
 ==========================  =================================================================
 
@@ -49,6 +54,7 @@ from __future__ import annotations
 from types import MappingProxyType
 
 import casadi as ca
+import numpy as np
 
 from . import actuation
 from .dynamics import medium_flags, nu_dot
@@ -68,6 +74,7 @@ __all__ = [
     "wetted_fraction",
     "propeller_depths",
     "propeller_wetness",
+    "delayed_commands",
 ]
 
 #: The effect names of CONTRACTS, in the order of the diagnosis library.
@@ -80,6 +87,7 @@ EFFECTS = (
     "partial_submersion",
     "surface_thrust_loss",
     "surface_switching",
+    "command_delay",
     "parameter_error",
 )
 
@@ -107,6 +115,7 @@ TRUTH = MappingProxyType(
         "surface_thrust_loss": {"eta_in": 0.4, "eta_out": 0.25, "w_surf": 0.03},
         # the propellers bite only once their hubs are 3 cm deep, each on its own, over +-1 cm
         "surface_switching": {"w_switch": 0.01, "d_switch": 0.03},
+        "command_delay": {"delay_s": 0.03},
         "parameter_error": {"m": 0.742, "I_xxf": 0.140, "I_yyf": 0.120, "I_zzf": 0.083, "z_gf": 0.051,
                             "K_0T": 1.0220e-6, "K_1T": 0.6337e-3},
     }
@@ -235,3 +244,41 @@ def plant_outputs(x):
 def plant_state(x13, omega=(0.0, 0.0, 0.0, 0.0), beta=0.0):
     """A plant state from a paper-model state and the initial motor speeds and tilt."""
     return ca.vertcat(x13, *omega, beta)
+
+
+def delayed_commands(t, cmd, delay: float):
+    """The commands as the actuators receive them: ``cmd(s - delay)`` with ``cmd`` held from
+    each sample to the next, averaged over each sample interval ``[t_k, t_k+1)``.
+
+    ``delay`` is split into whole intervals and a fraction: the interval-average of the
+    shifted staircase blends the two commands it straddles by the fraction, so the result is
+    continuous in ``delay`` (a fit can search it). Before the first sample the first command
+    holds. Exact for uniform sampling; for uneven spacing the fraction is taken from the
+    local spacing.
+
+    Parameters
+    ----------
+    t : ndarray (N,)
+    cmd : ndarray (N, k)
+        Commands held from ``t[i]`` to ``t[i+1]``.
+    delay : float
+        Seconds (>= 0).
+
+    Returns
+    -------
+    ndarray (N, k)
+    """
+    t = np.asarray(t, dtype=float)
+    cmd = np.asarray(cmd, dtype=float)
+    if delay <= 0.0:
+        return cmd
+    # the command in force at t_k - delay (before the first sample: the first); the interval
+    # [t_k, t_k+1) sees it until the next one arrives, at its own time plus the delay
+    j = np.searchsorted(t, t - delay, side="right") - 1
+    jc = np.clip(j, 0, len(t) - 1)
+    nxt = np.clip(jc + 1, 0, len(t) - 1)
+    h = np.diff(t, append=t[-1] + (t[-1] - t[-2] if len(t) > 1 else 1.0))
+    switch = t[nxt] + delay  # when the next delayed command arrives
+    frac = np.where(nxt == jc, 1.0, np.clip((switch - t) / np.maximum(h, 1e-12), 0.0, 1.0))
+    shape = (-1,) + (1,) * (cmd.ndim - 1)
+    return frac.reshape(shape) * cmd[jc] + (1.0 - frac.reshape(shape)) * cmd[nxt]

@@ -168,6 +168,7 @@ TABLE: tuple[Param, ...] = (
     Param("w_surf", 0.03,      "m",     "half width of the surface band of the thrust loss", _E + "surface_thrust_loss", "positive", 57, "w_{surf}"),
     Param("w_switch", 0.0,     "m",     "half width of the blend of each propeller's thrust and torque coefficients from air to water as its own hub depth crosses d_switch (0: the propellers switch with the medium of (15))", _E + "surface_switching", "nonnegative", 58, "w_{sw}"),
     Param("d_switch", 0.0,     "m",     "hub depth at which a propeller's coefficients are half-way between air and water (with w_switch > 0)", _E + "surface_switching", "any", 59, "d_{sw}"),
+    Param("delay_s", 0.0,      "s",     "pure delay of the commands: the motor speeds and the tilt commanded at t reach the actuators at t + delay_s (ESC and bus dead time, a logger's offset); applied to the inputs, not a term of the rhs (0: none)", _E + "command_delay", "nonnegative", 75, r"\delta_u"),
 )
 # fmt: on
 

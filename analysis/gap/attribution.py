@@ -64,7 +64,7 @@ EXPLAINED_SHRINK = 0.5
 CAUSE_SHRINK = 0.2
 MAX_CAUSES = 3
 #: Candidates tried as an addition to the causes, best single fits first.
-MAX_TRIALS = 3
+MAX_TRIALS = 4
 #: Where no candidate passes alone, pairs of the PAIR_POOL best are fitted together.
 PAIR_POOL = 4
 #: Every threshold of the verdict, by name (also written to the JSON).

@@ -28,6 +28,7 @@ surface_switching        -                                   z_delta z_hyst (the
                                                              depths of (15)), or each
                                                              propeller on its own depth:
                                                              w_switch d_switch
+command_delay            -                                   delay_s
 parameter_error          m I_xxf I_yyf I_zzf z_gf K_0T K_1T  -
 =======================  ==================================  =================================
 """
@@ -160,6 +161,7 @@ PLAUSIBLE = {
     "z_hyst": (0.0, 0.03, "hysteresis of the switching: at most 3 cm"),
     "w_switch": (0.001, 0.06, "half width of a propeller's blend: at most a blade's radius"),
     "d_switch": (-0.06, 0.06, "hub depth of the half-way point: within a blade's radius"),
+    "delay_s": (0.0, 0.2, "ESC, bus and logging dead times: at most 200 ms"),
     **{n: (0.75 * _nominal(n), 1.25 * _nominal(n), "Table I within 25 %")
        for n in EFFECT_PARAMS["parameter_error"]},
 }
@@ -315,6 +317,16 @@ def _linear_polish(evaluate, make_point, best: float, half: float) -> float:
     return float(res.x) if res.fun <= evaluate(make_point(best)) else best
 
 
+#: Command delays tried (s), log-spaced from a fraction of a 100-Hz sample to the plausible end.
+DELAY_GRID = tuple(np.geomspace(0.002, 0.15, 12))
+
+
+def _delay_search(evaluate):
+    grid = (0.0,) + DELAY_GRID
+    scores = [evaluate((("delay_s", float(v)),)) for v in grid]
+    _polish(evaluate, lambda v: (("delay_s", float(v)),), grid[int(np.argmin(scores))])
+
+
 def _pe_bounds():
     out = {}
     for n in EFFECT_PARAMS["parameter_error"]:
@@ -350,6 +362,8 @@ LIBRARY: dict[str, Candidate] = {
     "surface_switching": Candidate(
         "surface_switching", profiled=EFFECT_PARAMS["surface_switching"], search=_switching_search,
         effects=("surface_switching",), active=_switching_active),
+    "command_delay": Candidate(
+        "command_delay", profiled=("delay_s",), search=_delay_search, effects=("command_delay",)),
     "parameter_error": Candidate(
         "parameter_error", linear=EFFECT_PARAMS["parameter_error"], bounds=_pe_bounds(), iterations=4,
         effects=("parameter_error",)),

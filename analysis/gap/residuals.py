@@ -32,6 +32,7 @@ import numpy as np
 from scipy.ndimage import correlate1d
 from scipy.signal import savgol_filter
 
+from model.effects import delayed_commands
 from model.parameters import Parameters
 
 from .engine import Engine, plant_states
@@ -53,6 +54,7 @@ __all__ = [
     "model_change",
     "prepare",
     "predicted_increments",
+    "commands_of",
     "smooth",
     "residuals",
 ]
@@ -341,10 +343,18 @@ def medium_for(prep: Prepared, P) -> np.ndarray:
     return prep.media[key]
 
 
+def commands_of(prep: Prepared, P) -> np.ndarray:
+    """The commands (N, 5) as the actuators of plant ``P`` receive them: the logged ones,
+    delayed by ``P["delay_s"]`` (``command_delay``, :func:`model.effects.delayed_commands`)."""
+    delay = float(P["delay_s"])
+    return prep.cmd if delay <= 0 else delayed_commands(prep.t, prep.cmd, delay)
+
+
 def actual_inputs(prep: Prepared, P) -> tuple[np.ndarray, np.ndarray]:
     """Actual motor speeds (N, 4) and tilt (N,) of the plant ``P`` behind the commands."""
-    return (motor_speeds(prep.cmd[:, :4], prep.h, medium_for(prep, P), P, prep.y_smooth[:, 2]),
-            servo_tilt(prep.cmd[:, 4], prep.h, P))
+    cmd = commands_of(prep, P)
+    return (motor_speeds(cmd[:, :4], prep.h, medium_for(prep, P), P, prep.y_smooth[:, 2]),
+            servo_tilt(cmd[:, 4], prep.h, P))
 
 
 def _states(prep: Prepared, P):
@@ -374,7 +384,7 @@ def predicted_increments(prep: Prepared, P, engine: Engine, columns=None, rows=N
     x = _states(prep, P)
     pv = np.asarray(P.vector(), dtype=float)
     k = np.arange(prep.n - 1) if rows is None else np.asarray(rows)
-    u = prep.cmd[k]
+    u = commands_of(prep, P)[k]
     m = medium_for(prep, P)[k].astype(float)
     xk = np.concatenate([x[k], x[k + 1]])
     uk = np.concatenate([u, u])

@@ -28,7 +28,7 @@ from analysis.mission.simulate import Simulator
 from model.parameters import Parameters
 
 from .engine import plant_states
-from .residuals import DOFS, Prepared, actual_inputs, medium_for
+from .residuals import DOFS, Prepared, actual_inputs, commands_of, medium_for
 from .segments import Segments
 
 __all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "shrink", "ILL_FACTOR"]
@@ -157,7 +157,7 @@ def windows_of(prep: Prepared, seg: Segments, window: float = 1.5, max_windows: 
 def simulate_window(prep: Prepared, sim: Simulator, P: Parameters, win: Window, inputs=None,
                     perturb: np.ndarray | None = None) -> np.ndarray:
     """Body velocities (n, 6) simulated open loop over a window (after each interval)."""
-    omega, beta = inputs if inputs is not None else actual_inputs(prep, P)
+    omega, beta, cmd = inputs if inputs is not None else (*actual_inputs(prep, P), commands_of(prep, P))
     k0 = win.start
     y0 = prep.y_smooth[k0].copy()
     if perturb is not None:
@@ -168,7 +168,7 @@ def simulate_window(prep: Prepared, sim: Simulator, P: Parameters, win: Window, 
     u = np.zeros(11)
     for j in range(win.n):
         k = k0 + j
-        u[:5] = prep.cmd[k]
+        u[:5] = cmd[k]
         x, medium, _ = sim.advance(x, medium, u, float(prep.h[k]))
         if not np.all(np.isfinite(x)):
             out[j:] = np.nan
@@ -221,7 +221,7 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
         key = tuple(P.vector())
         if key not in sims:
             sims[key] = Simulator(P, "plant_rhs")
-            inputs[key] = actual_inputs(prep, P)
+            inputs[key] = (*actual_inputs(prep, P), commands_of(prep, P))
         return sims[key], inputs[key]
 
     rng = np.random.default_rng(seed)

@@ -316,9 +316,10 @@ def singular_tilts(medium: int, params: Parameters | None = None, n: int = 91) -
     def value(b, kind, c):
         t = trimmer.solve(point, b)
         for off in (1e-8, 1e-7, 1e-6):  # near beta = 0 the thrusts grow as 1/beta: read the authority off it
-            if t.exists or abs(b) >= off:
+            if t.exists:
                 break
-            t = trimmer.solve(point, math.copysign(off, b))
+            if abs(b) < off:
+                t = trimmer.solve(point, math.copysign(off, b))
         return getattr(channel_authority(linearise(t, params), params), kind)[c]
 
     out = {"wrench": {}, "acceleration": {}}

@@ -83,6 +83,9 @@ def fly(controller, params: Parameters, duration: float | None = None, dt: float
     Y = np.zeros((n, 12))
     U = np.zeros((n, 11))
     M = np.zeros(n, dtype=int)
+    delay = float(params["delay_s"])  # command_delay: the actuators get the commands this late
+    whole, part = divmod(delay, dt) if delay > 0 else (0, 0.0)
+    whole = int(whole)
     for k, t in enumerate(T):
         y = np.asarray(out(x), dtype=float).ravel()
         cmd = controller(t, y, medium)
@@ -92,7 +95,23 @@ def fly(controller, params: Parameters, duration: float | None = None, dt: float
             x[13:17], x[17] = cmd[0:4], cmd[4]
         X[k], Y[k], U[k], M[k] = x, y, u, medium
         if k + 1 < n:
-            x, medium, _ = sim.advance(x, medium, u, dt)
+            if delay > 0:  # over [t, t + dt) the plant gets the command of t - delay: two in turn
+                x, medium = _advance_delayed(sim, x, medium, U, k, whole, part, dt)
+            else:
+                x, medium, _ = sim.advance(x, medium, u, dt)
             if not np.all(np.isfinite(x)):
                 raise FloatingPointError(f"the simulation diverged at t = {t:.3f} s")
     return Flight(T, X, Y, U, M)
+
+
+def _advance_delayed(sim, x, medium, U, k, whole, part, dt):
+    """Advance one control period with the inputs delayed by ``whole * dt + part``: the plant
+    gets ``U[k - whole - 1]`` for ``part`` seconds, then ``U[k - whole]`` (the first row before
+    the start); the external wrench is not delayed."""
+    first, second = U[max(k - whole - 1, 0)].copy(), U[max(k - whole, 0)].copy()
+    first[5:], second[5:] = U[k, 5:], U[k, 5:]
+    if part > 1e-12:
+        x, medium, _ = sim.advance(x, medium, first, part)
+    if dt - part > 1e-12:
+        x, medium, _ = sim.advance(x, medium, second, dt - part)
+    return x, medium

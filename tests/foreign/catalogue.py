@@ -71,7 +71,7 @@ CASES: tuple[Case, ...] = (
          note="noise of the same RMS, first-order filtered 0.15 s"),
     Case("control_bias", "none", faults=(_WHITE, ("bias_walk", {})), note="white noise plus a wandering bias"),
     Case("control_ekf_lag", "none", faults=(("estimator_lag", {}), _WHITE), note="states lagged 30 ms"),
-    Case("control_delay20", "none", faults=(("delay", {"seconds": 0.02}), _WHITE),
+    Case("control_delay20", "command_delay", faults=(("delay", {"seconds": 0.02}), _WHITE),
          note="states logged 20 ms late relative to the commands"),
     Case("control_jitter_drops", "none", faults=(_WHITE, ("jitter", {}), ("drop", {})),
          note="1 ms timestamp jitter, 0.5 % rows dropped"),

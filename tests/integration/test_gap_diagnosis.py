@@ -42,7 +42,7 @@ SEEDS = {  # fixed seeds, distinct per log
     "none": 11, "quadratic_damping": 12, "air_drag": 13, "beta_hydrodynamics": 14, "motor_lag": 15,
     "servo_lag": 16, "partial_submersion": 17, "surface_thrust_loss": 18, "parameter_error": 19,
     "surface_waves": 20, "quadratic_damping,motor_lag": 21, "air_drag,servo_lag": 22,
-    "partial_submersion,surface_waves": 23, "surface_switching": 24,
+    "partial_submersion,surface_waves": 23, "surface_switching": 24, "command_delay": 25,
 }
 REPEAT = {"surface_thrust_loss": 2, "surface_switching": 2}
 
@@ -57,6 +57,7 @@ TOLERANCE = {
     "partial_submersion": {"h_sub": 0.1},
     "surface_thrust_loss": {"eta_out": 0.3, "w_surf": 0.3, "eta_in": None},
     "surface_switching": {"d_switch": 0.2, "w_switch": None},
+    "command_delay": {"delay_s": 0.1},
     "parameter_error": {"m": 0.02, "I_xxf": 0.1, "I_yyf": 0.1, "I_zzf": 0.15, "z_gf": 0.1, "K_0T": 0.03,
                         "K_1T": 0.05},
 }
@@ -70,6 +71,7 @@ ACTS = {
     "partial_submersion": ({"transition"}, {"w"}),
     "surface_thrust_loss": ({"transition"}, {"w"}),
     "surface_switching": ({"transition"}, {"w"}),
+    "command_delay": ({"air", "transition", "water"}, set("uvwpqr")),
     "parameter_error": ({"air", "transition", "water"}, {"w", "p", "q", "r"}),
 }
 MIN_SHRINK = 0.6

@@ -80,13 +80,13 @@ def test_a_foreign_effect_is_found_where_it_acts_and_named_as_its_nearest_cause(
     assert result["gap"]["shrink"] >= 0.2
 
 
-def test_states_logged_late_are_not_taken_for_a_motor_lag(diagnosed):
-    """States delayed 20 ms against the commands (a logger's fault): no cause is named, and the
-    command delay fitted is the log's, within 10 ms."""
+def test_states_logged_late_are_a_command_delay_not_a_motor_lag(diagnosed):
+    """States delayed 20 ms against the commands (a logger's fault): the log cannot tell that
+    from commands reaching the actuators 20 ms late, so the cause is ``command_delay`` with the
+    log's delay within 5 ms, and no lag is named."""
     result = diagnosed("control_delay20")
-    assert result["causes"] == [] and result["verdict"] in ("no_gap", "unexplained"), result["notes"]
-    if result["delay"] is not None:
-        assert abs(result["delay"]["delay_s"] - 0.02) <= 0.01, result["delay"]
+    assert result["causes"] == ["command_delay"], (result["causes"], result["notes"])
+    assert abs(result["model"]["params"]["delay_s"] - 0.02) <= 0.005, result["model"]["params"]
 
 
 @pytest.mark.parametrize("case", FRAMES)
