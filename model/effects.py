@@ -47,6 +47,55 @@ effect                      term
 
 Neglected even here: the momentum of the added mass entering the water (``s_dot M_A nu``),
 the attitude's effect on the wetted fraction, and a lag's state while it is switched off.
+
+Where each form comes from (the diagnosis's candidates are these forms; none was taken from a
+test world):
+
+* ``quadratic_damping``: the quadratic (cross-flow, Morison-type) drag of a hull at the
+  Reynolds numbers of a 0.3-m vehicle moving at tenths of m/s, diagonal in the body axes of a
+  body with three planes of symmetry: Fossen, *Handbook of Marine Craft Hydrodynamics and Motion
+  Control* (Wiley, 2011), sec. 6.4 (``D_n(nu) = -diag(X_|u|u |u|, ...)``).
+* ``air_drag``: the bluff-body drag ``1/2 rho C_d A |v| v`` per axis (Hoerner, *Fluid-Dynamic
+  Drag*, 1965, ch. 3) and the rotors' induced ("rotor") drag, linear in the airspeed at a given
+  thrust: Martin and Salaun, "The true role of accelerometer feedback in quadrotor control",
+  ICRA 2010; Faessler, Franchi and Scaramuzza, "Differential flatness of quadrotor dynamics
+  subject to rotor drag", IEEE RA-L 3 (2018).
+* ``beta_hydrodynamics``: each propulsion unit an appendage with its own linear (viscous,
+  low-speed) damping along its thrust axis, Fossen (2011) sec. 6.4 applied per body, its axis
+  turning with the tilt (9)-(13); and the hull's linear damping of (36) depending on the tilt
+  through the units' projected area, expanded in the two lowest harmonics a shape change of
+  the tilt allows: the projected area of a plate at ``beta`` goes as ``cos^2 beta = (1 + cos
+  2 beta) / 2`` (the even part), and an up-down asymmetry of the units as ``sin beta`` (the odd
+  part).
+* ``motor_lag``: the first-order speed response of a brushless motor and its ESC about an
+  operating point, ``tau_m Omega_dot = omega_cmd - Omega`` (Bangura and Mahony, "Nonlinear
+  dynamic modeling for high performance control of a quadrotor", ACRA 2012; Pounds, Mahony and
+  Corke, "Modelling and control of a large quadrotor robot", Control Eng. Practice 18 (2010)),
+  per medium (the load torque differs 580-fold); in water the motor's torque limit
+  ``Q_max = K_t i_max`` caps the speed at ``sqrt(Q_max / K_1M)`` (the datasheet's torque
+  constant and current limit).
+* ``servo_lag``: the first-order small-signal response of a position servo (its position loop
+  about the commanded angle).
+* ``partial_submersion``: Archimedes for a hull crossing the surface: buoyancy, and with it the
+  added mass and damping, in proportion to the wetted volume; for a box-like hull of height
+  ``h_sub`` the wetted share is linear in the depth and the buoyancy acts at the wetted part's
+  centroid (Fossen 2011, sec. 4.1, hydrostatics of a box-shaped vessel).
+* ``surface_thrust_loss``: a propeller near the free surface loses thrust as it draws air
+  (ventilation): the loss is largest at zero submergence and vanishes within about a radius
+  (Minsaas, Thon and Kauczynski, "Estimation of required thruster capacity for operation of
+  offshore vessels under severe weather conditions", PRADS 1987, thrust loss against ``h/R``),
+  here a Gaussian of width ``w_surf``; the loss differs entering and leaving (a ventilated
+  propeller re-wets later than it ventilates: Koushan, "Dynamics of ventilated propeller blade
+  loading on thrusters", WMTC 2006).
+* ``surface_switching``: the model's (15) is a simulator's device; a real propeller changes
+  medium as its own disc crosses the surface, in proportion to the share of its disc area
+  immersed. That share is the circular segment ``(theta - sin theta) / 2 pi``, which a cubic
+  smoothstep of the hub depth over the disc's half-height approximates to 2.4 % RMS: the
+  blend ``s_i``, with the width and the centre left to the data.
+* ``command_delay``: a transport delay ``e^(-s delay_s)`` of the command path (an ESC's input
+  filter and PWM frame, a servo bus's frame, a logger's timestamping offset).
+* ``parameter_error``: the paper's model with other values of its own parameters (Table I is an
+  identification, with its errors).
 """
 
 from __future__ import annotations

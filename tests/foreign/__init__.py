@@ -7,13 +7,14 @@ module             job
 ``params``         Table I typed from the paper
 ``geometry``       CoB, CoG and inertia at a tilt, as a sum of five rigid bodies
 ``effects``        the unmodelled effects in their own forms, with documented magnitudes
-``surface``        the switching laws (each propeller on its own depth, blended; the project's)
+``surface``        the switching laws (the project's; each propeller by its immersed blade loading)
 ``config``         what one plant is made of
 ``plant``          Newton-Euler with Kirchhoff's fluid terms, RK4, in plain floats
 ``excitation``     the dither added to the controller's commands
 ``world``          fly the mission with the project's controller, return the clean log
 ``faults``         sensor and log faults, wrong frames
-``catalogue``      the named cases and ``make_log(case, seed, tmp_dir)``
+``catalogue``      the named cases, their expected answers, ``make_log(case, seed, tmp_dir)``
+``judge``          a diagnosis JSON graded against a case's whole expected answer
 ``table``          ``python -m tests.foreign.table``: every case through ``alioth diagnose``
 =================  ===========================================================================
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from .effects import (AirDrag, HullDrag, MotorDynamics, ServoRate, SphereHull, TiltDamping,
-                      Ventilation, Waves)
+from .effects import (ActuatorDelay, AirDrag, BatterySag, Current, GroundEffect, HullDrag, MotorDynamics,
+                      ServoRate, SphereHull, UnitDrag, Ventilation, Waves)
 from .params import nominal
 from .surface import Switching
 
@@ -13,9 +13,10 @@ __all__ = ["PlantConfig", "EFFECT_FIELDS"]
 
 #: the effect fields of :class:`PlantConfig` and their settings classes
 EFFECT_FIELDS = {
-    "hull_drag": HullDrag, "air_drag": AirDrag, "tilt_damping": TiltDamping,
+    "hull_drag": HullDrag, "air_drag": AirDrag, "unit_drag": UnitDrag,
     "motor_dynamics": MotorDynamics, "servo_rate": ServoRate, "sphere_hull": SphereHull,
-    "ventilation": Ventilation, "waves": Waves,
+    "ventilation": Ventilation, "actuator_delay": ActuatorDelay, "waves": Waves,
+    "ground_effect": GroundEffect, "current": Current, "battery_sag": BatterySag,
 }
 
 
@@ -28,21 +29,27 @@ class PlantConfig:
     overrides : mapping or tuple of (name, value)
         Table I values changed (parameter errors), by name (kept as a sorted tuple, so a
         config is hashable).
-    hull_drag, air_drag, tilt_damping, motor_dynamics, servo_rate, sphere_hull, ventilation, waves
+    hull_drag, air_drag, unit_drag, motor_dynamics, servo_rate, sphere_hull, ventilation,
+    actuator_delay, waves, ground_effect, current, battery_sag
         Settings of each effect, or None (off).
     switching : Switching
-        Where the propellers change medium (default: each on its own depth, blended over 2 cm).
+        Where the propellers change medium (default: the project's law; ``"loading"``: each
+        propeller by the immersed share of its blade loading).
     """
 
     overrides: tuple = ()
     hull_drag: HullDrag | None = None
     air_drag: AirDrag | None = None
-    tilt_damping: TiltDamping | None = None
+    unit_drag: UnitDrag | None = None
     motor_dynamics: MotorDynamics | None = None
     servo_rate: ServoRate | None = None
     sphere_hull: SphereHull | None = None
     ventilation: Ventilation | None = None
+    actuator_delay: ActuatorDelay | None = None
     waves: Waves | None = None
+    ground_effect: GroundEffect | None = None
+    current: Current | None = None
+    battery_sag: BatterySag | None = None
     switching: Switching = field(default_factory=Switching)
 
     def __post_init__(self):

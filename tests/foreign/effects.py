@@ -1,12 +1,15 @@
 """Unmodelled effects of the foreign plant, each in its own functional form.
 
 Each effect is a frozen dataclass of its settings (defaults: the documented magnitude) and a
-function of plain floats that the plant's right-hand side calls. None of these forms is one of
-the diagnosis library's (``docs/diagnosis.md``, "Which: the library"): the drag acts along the
-relative flow with a direction-dependent area, the tilt changes the linear damping through
-``cos 2 beta``, the motors are second order with an acceleration limit, the servo is
+function of plain floats that the plant's right-hand side calls. Every form follows a physical
+model cited in its docstring, and none of them is one of the diagnosis library's forms (to
+better than 5 % RMS with any parameters: ``tests/unit/test_foreign_forms.py`` checks it): the
+hull drag acts along the relative flow with a direction-dependent area, each unit's drag is a
+flat plate's (quadratic, along its tilting axis), the motors are second order, the servo is
 rate-limited with a deadband, the hull is a sphere, the surface loss is a ventilation state
-with hysteresis, and the waves move the surface and the water.
+with hysteresis, the command delays differ per actuator, and the propellers change medium by
+the share of their blade loading that is immersed (``surface.py``). Four effects are outside
+the library on purpose: waves, a ground effect over the water, a current, a sagging battery.
 
 Magnitudes (SI), chosen for a 0.7-kg vehicle of 0.25 m x 0.25 m x 0.1 m with 5-inch-class
 propellers:
@@ -22,9 +25,9 @@ effect               form and magnitude
 ``AirDrag``          bluff body ``-1/2 rho_air CdA |v| v``, CdA = 0.03 m^2, rho_air 1.225; rotor
                      (induced) drag of each dry rotor ``-c T_i (v_i - (v_i . t_i) t_i)`` at the
                      rotor, ``c`` = 0.04 s/m (0.28 N per m/s at hover thrust).
-``TiltDamping``      linear damping ``D_j (1 + a_j cos 2 beta)``, a = (0.3, 0.3, -0.3, -0.2,
-                     -0.2, 0.25) for (u, v, w, p, q, r): the units' disks face the horizontal
-                     flow at beta = 0 and the vertical one at +-pi/2.
+``UnitDrag``         each wet unit a flat plate normal to its thrust axis ``t_i``:
+                     ``-1/2 rho Cd A (t_i . v_i) |t_i . v_i| t_i``, Cd 1.17, A 3.8e-3 m^2
+                     (0.2 N per unit at 0.3 m/s along the axis).
 ``MotorDynamics``    second order per motor: ``Omega'' = wn^2 (omega_cmd - Omega) -
                      2 zeta wn Omega'``; air wn 30 rad/s, zeta 0.8 (1.5 % overshoot, like a
                      53-ms lag at low frequency); water wn 15 rad/s, zeta 1.0 (133 ms),
@@ -40,11 +43,19 @@ effect               form and magnitude
                      ``phi = 0.4``; else ``1 - 0.3 exp(-d / R)`` (free-surface loss),
                      ``d`` its immersion, R = 0.045 m. A propeller ventilates when
                      ``d < 0.5 R`` (or dry) and re-wets only below ``d > 1.5 R``.
-``Waves``            Airy deep-water train ``eta = A cos(k (x cos chi + y sin chi) - w t)``
-                     (up), A = 0.025 m, period 1.4 s (``k = w^2 / g``, 3.1 m long), heading
-                     30 deg; water velocity ``A w e^(-k d)`` orbital, its acceleration
+``ActuatorDelay``    each command reaches its actuator late by its own dead time: motors 22,
+                     27, 31, 25 ms, the tilt servo 45 ms.
+``Waves``            (outside) Airy deep-water train ``eta = A cos(k (x cos chi + y sin chi) -
+                     w t)`` (up), A = 0.025 m, period 1.4 s (``k = w^2 / g``, 3.1 m long),
+                     heading 30 deg; water velocity ``A w e^(-k d)`` orbital, its acceleration
                      (Froude-Krylov plus added mass, ``(rho V f_b + A_11) a``) and the relative
                      flow in the damping and drag.
+``GroundEffect``     (outside) each dry rotor's thrust times ``1 / (1 - (R / 4h)^2)``, ``h``
+                     its height above the water, R = 0.0635 m (1.4 % at 13 cm).
+``Current``          (outside) the water moves at (0.12, -0.06, 0) m/s NED: the damping and
+                     drag act on the relative velocity (0.9 N at rest).
+``BatterySag``       (outside) the motors' actual speed is the command times ``1 - 4e-4 t``:
+                     thrust 8 % down after 100 s.
 ===================  ==========================================================================
 
 Parameter errors are not here: they are overrides of Table I (``catalogue.py``).
@@ -55,8 +66,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["HullDrag", "AirDrag", "TiltDamping", "MotorDynamics", "ServoRate", "SphereHull",
-           "Ventilation", "Waves", "sphere_fraction", "smoothstep", "deadband"]
+import numpy as _np
+
+__all__ = ["HullDrag", "AirDrag", "UnitDrag", "MotorDynamics", "ServoRate", "SphereHull",
+           "Ventilation", "Waves", "ActuatorDelay", "GroundEffect", "Current", "BatterySag",
+           "sphere_fraction", "smoothstep", "deadband", "loading_share"]
 
 
 @dataclass(frozen=True)
@@ -77,10 +91,15 @@ class AirDrag:
 
 
 @dataclass(frozen=True)
-class TiltDamping:
-    """Linear damping whose coefficients vary as ``1 + a cos 2 beta`` per axis (effect 3)."""
+class UnitDrag:
+    """Cross-flow drag of each wet propulsion unit, a flat plate normal to its thrust axis
+    (effect 3): ``f_i = -1/2 rho Cd A (t_i . v_i) |t_i . v_i| t_i`` at the unit, ``v_i`` the
+    unit's velocity through the water. Hoerner, *Fluid-Dynamic Drag* (1965), ch. 3: a flat
+    plate normal to the flow has ``Cd`` = 1.17; ``A`` is the unit's pod and guard disc. The
+    force turns with the tilt, and is quadratic in the flow along the axis."""
 
-    a: tuple[float, float, float, float, float, float] = (0.3, 0.3, -0.3, -0.2, -0.2, 0.25)
+    cd: float = 1.17
+    area: float = 3.8e-3
 
 
 @dataclass(frozen=True)
@@ -132,6 +151,50 @@ class Waves:
     phase: float = 0.0
 
 
+@dataclass(frozen=True)
+class ActuatorDelay:
+    """Transport delays of the commands (effect 10): each ESC and the tilt servo's bus take
+    the command late by their own dead time (s), motors 1..4 then the servo. A digital ESC's
+    input filter and PWM frame, a servo's bus frame: tens of ms, different per device."""
+
+    motors: tuple[float, float, float, float] = (0.022, 0.027, 0.031, 0.025)
+    servo: float = 0.045
+
+
+@dataclass(frozen=True)
+class GroundEffect:
+    """Rotor thrust grows near the water surface in air (outside the library): each dry rotor's
+    thrust times ``1 / (1 - (R / (4 h))^2)``, ``h`` its hub height above the surface (held at
+    ``h >= 0.5 R``). Cheeseman and Bennett, "The effect of the ground on a helicopter rotor in
+    forward flight", ARC R&M 3021 (1955), the image-vortex form used for multirotors (e.g.
+    Sanchez-Cuevas et al., "Characterization of the aerodynamic ground effect...", Sensors
+    2017)."""
+
+    radius: float = 0.0635
+
+
+@dataclass(frozen=True)
+class Current:
+    """A steady water current (outside the library): the water moves at ``velocity`` (NED,
+    m/s); the hydrodynamic damping and drag act on the velocity relative to it (Fossen,
+    *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2011, section 10.3: the
+    relative velocity ``nu_r = nu - nu_c``)."""
+
+    velocity: tuple[float, float, float] = (0.12, -0.06, 0.0)
+
+
+@dataclass(frozen=True)
+class BatterySag:
+    """The battery's voltage falls through the flight and the ESCs run open loop (outside the
+    library): each motor's actual speed is the command times ``V(t) / V0 = 1 - rate t``, so
+    thrust and torque fall as ``(1 - rate t)^2``. A LiPo under a constant load falls roughly
+    linearly in the middle of its discharge curve (e.g. Chen and Rincon-Mora, "Accurate
+    electrical battery model...", IEEE Trans. Energy Conversion 21 (2006)); ``rate`` 4 % per
+    100 s."""
+
+    rate: float = 4e-4
+
+
 def sphere_fraction(depth: float, radius: float) -> float:
     """Submerged volume fraction of a sphere whose centre is ``depth`` below the surface."""
     h = min(max(depth + radius, 0.0), 2.0 * radius)
@@ -154,3 +217,30 @@ def deadband(e: float, width: float) -> float:
     if e < -width:
         return e + width
     return 0.0
+
+
+def _loading_table(n: int = 801):
+    """``(u, F(u))``: the share of a propeller's blade loading that is immersed when the hub is
+    ``u`` (in [-1, 1]) of the disc's half-height below the surface. The loading per unit disc
+    area grows with the radius (blade-element theory for a constant-chord blade, ``dT/dA ~ r``;
+    Leishman, *Principles of Helicopter Aerodynamics*, 2nd ed. 2006, ch. 3); at radius ``r`` the
+    circle's part below the surface spans the angle ``2 arccos(-u / r)`` (clipped), and
+    ``F(u) = int r^2 arc(u, r) dr / int r^2 2 pi dr`` (``r`` the loading, ``r dr`` the area)."""
+    u = _np.linspace(-1.0, 1.0, n)
+    r = _np.linspace(0.0, 1.0, 4001)[1:]
+    arc = 2.0 * _np.arccos(-_np.clip(u[:, None] / r[None, :], -1.0, 1.0))
+    w = r ** 2
+    return u, (arc * w).sum(axis=1) / (2.0 * math.pi * w.sum())
+
+
+_U, _F = _loading_table()
+
+
+def loading_share(u: float) -> float:
+    """The immersed share of a propeller's blade loading (:func:`_loading_table`): ``u`` is the
+    hub's depth below the surface over the half-height of its disc across the surface."""
+    if u <= -1.0:
+        return 0.0
+    if u >= 1.0:
+        return 1.0
+    return float(_np.interp(u, _U, _F))

@@ -19,8 +19,9 @@ Noise (the default sensor is :func:`white_noise` with :data:`STATE_NOISE`):
 
 Timing: :func:`delay` (the states are those of ``t - d``: logged late relative to the
 commands), :func:`jitter` (noisy timestamps, still increasing), :func:`drop` (random rows
-removed, single rows), :func:`decimate` (every n-th row: the commands are then no longer held
-exactly between rows).
+removed, single rows), :func:`drop_bursts` (runs of rows lost, 0.1-0.4 s each),
+:func:`decimate` (every n-th row: the commands are then no longer held exactly between rows).
+The depth reference: :func:`offset_z` (the log's ``z = 0`` away from the surface).
 
 Wrong frames (for testing that the diagnosis refuses them): :func:`altitude` (``z -> -z``),
 :func:`flip_z_w` (``z, w -> -z, -w``), :func:`enu` (``x <-> y, z -> -z,
@@ -38,7 +39,7 @@ import pandas as pd
 
 __all__ = ["STATE_NOISE", "BIAS", "STATES", "white_noise", "coloured_noise", "bias_walk",
            "estimator_lag", "delay", "jitter", "drop", "decimate", "altitude", "flip_z_w", "enu",
-           "body_flu", "degrees", "wrap"]
+           "body_flu", "degrees", "wrap", "drop_bursts", "offset_z"]
 
 STATES = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
 STATE_NOISE = {"x": 0.004, "y": 0.004, "z": 0.004, "phi": 1.5e-3, "theta": 1.5e-3, "psi": 3e-3,
@@ -153,6 +154,27 @@ def drop(log: pd.DataFrame, rng: np.random.Generator, fraction: float = 0.005) -
             picks.add(int(i))
     keep = np.setdiff1d(np.arange(n), np.array(sorted(picks), dtype=int))
     return log.iloc[keep].reset_index(drop=True)
+
+
+def drop_bursts(log: pd.DataFrame, rng: np.random.Generator, n: int = 8,
+                seconds: tuple[float, float] = (0.1, 0.4)) -> pd.DataFrame:
+    """Remove ``n`` bursts of consecutive rows, each lasting a uniform draw from ``seconds``
+    (a logger that loses its buffer now and then), away from the first and last 2 s."""
+    t = log["t"].to_numpy()
+    keep = np.ones(len(t), dtype=bool)
+    for _ in range(n):
+        length = rng.uniform(*seconds)
+        start = rng.uniform(t[0] + 2.0, t[-1] - 2.0 - length)
+        keep &= ~((t > start) & (t < start + length))
+    return log.iloc[np.flatnonzero(keep)].reset_index(drop=True)
+
+
+def offset_z(log: pd.DataFrame, dz: float) -> pd.DataFrame:
+    """The log's depth reference ``dz`` metres above the water surface (NED: ``z + dz``): an
+    estimator's origin that is not the surface."""
+    out = log.copy()
+    out["z"] = log["z"] + dz
+    return out
 
 
 def decimate(log: pd.DataFrame, every: int) -> pd.DataFrame:

@@ -38,7 +38,7 @@ import numpy as np
 
 from . import geometry
 from .config import PlantConfig
-from .effects import deadband, smoothstep, sphere_fraction
+from .effects import deadband, loading_share, sphere_fraction
 from .params import water_density
 from .surface import WATER, TRANSITION, MediumMemory
 
@@ -164,25 +164,35 @@ class Plant:
             out.append(pz + self.surface_height(t, px, py))
         return out
 
-    def wetness(self, t: float, s, R=None):
-        """``(f_b, [s_1..s_4])``: the hull's wet fraction and each propeller's wetness."""
+    def wetness(self, t: float, s, R=None, beta: float | None = None):
+        """``(f_b, [s_1..s_4])``: the hull's wet fraction and each propeller's wetness
+        (``beta``: the actual tilt, default the state's)."""
         c = self.config
         law = c.switching.law
+        depth = float(s[2]) + self.surface_height(t, float(s[0]), float(s[1]))
         if law == "project":
             m = self.memory.medium
             if m is None:
                 m = self.memory.update(float(s[2]))
-            return (1.0 if m >= TRANSITION else 0.0), [1.0 if m == WATER else 0.0] * 4
-        depth = float(s[2]) + self.surface_height(t, float(s[0]), float(s[1]))
+            fb = 1.0 if m >= TRANSITION else 0.0
+            if c.sphere_hull is not None:
+                fb = sphere_fraction(depth, c.sphere_hull.radius)
+            return fb, [1.0 if m == WATER else 0.0] * 4
         if c.sphere_hull is not None:
             fb = sphere_fraction(depth, c.sphere_hull.radius)
         else:
             fb = 1.0 if depth >= 0.0 else 0.0
+        if R is None:
+            R = _rotation(*(float(v) for v in s[3:7]))
         depths = self.propeller_depths(t, s, R)
-        if law == "propeller":
-            return fb, [1.0 if d >= 0.0 else 0.0 for d in depths]
-        w = c.switching.width
-        return fb, [smoothstep(d / w + 0.5) for d in depths]
+        b = float(s[21]) if beta is None else float(beta)
+        cb, sb = math.cos(b), math.sin(b)
+        out = []
+        for (hx, hy), d in zip(self.h, depths):
+            tz = R[6] * cb * hx + R[7] * cb * hy - R[8] * sb  # vertical part of the thrust axis
+            half = c.switching.radius * math.sqrt(max(0.0, 1.0 - tz * tz))
+            out.append(loading_share(d / half) if half > 1e-9 else (1.0 if d >= 0.0 else 0.0))
+        return fb, out
 
     # -- the right-hand side ----------------------------------------------------------------
     def deriv(self, t: float, s, cmd) -> list[float]:
@@ -193,7 +203,13 @@ class Plant:
          O1, O2, O3, O4, dO1, dO2, dO3, dO4, beta) = s if isinstance(s, list) else s.tolist()
         R = _rotation(qx, qy, qz, qw)
         R11, R12, R13, R21, R22, R23, R31, R32, R33 = R
-        fb, wet = self.wetness(t, (x, y, z, qx, qy, qz, qw), R)
+        sv = c.servo_rate
+        if sv is None:
+            beta = cmd[4]
+            d_beta = 0.0
+        else:
+            d_beta = min(max(sv.gain * deadband(cmd[4] - beta, sv.deadband), -sv.rate), sv.rate)
+        fb, wet = self.wetness(t, (x, y, z, qx, qy, qz, qw), R, beta)
 
         # actuators
         md = c.motor_dynamics
@@ -214,12 +230,6 @@ class Plant:
                     a = min(max(a, -amax), amax)
                 acc.append(a)
             d_motor = [*rates, *acc]
-        sv = c.servo_rate
-        if sv is None:
-            beta = cmd[4]
-            d_beta = 0.0
-        else:
-            d_beta = min(max(sv.gain * deadband(cmd[4] - beta, sv.deadband), -sv.rate), sv.rate)
         cb, sb = math.cos(beta), math.sin(beta)
         dz, Ixx, Iyy, Izz = self.morph(beta)
         m = P["m"]
@@ -228,6 +238,12 @@ class Plant:
         # water velocity and acceleration (body axes) from the waves
         fu = fv = fw = au = av = aw = 0.0
         wv = c.waves
+        cur = c.current
+        if cur is not None and fb > 0.0:  # a steady current: the water moves at cur.velocity (NED)
+            cx_, cy_, cz_ = cur.velocity
+            fu = R11 * cx_ + R21 * cy_ + R31 * cz_
+            fv = R12 * cx_ + R22 * cy_ + R32 * cz_
+            fw = R13 * cx_ + R23 * cy_ + R33 * cz_
         if wv is not None and fb > 0.0:
             om = 2 * math.pi / wv.period
             k = om * om / P["g"]
@@ -237,9 +253,9 @@ class Plant:
             ce, se = math.cos(th), math.sin(th)
             ve = (amp * ce * ch, amp * ce * shd, -amp * se)  # NED (down = -up)
             ae = (om * amp * se * ch, om * amp * se * shd, om * amp * ce)
-            fu = R11 * ve[0] + R21 * ve[1] + R31 * ve[2]
-            fv = R12 * ve[0] + R22 * ve[1] + R32 * ve[2]
-            fw = R13 * ve[0] + R23 * ve[1] + R33 * ve[2]
+            fu += R11 * ve[0] + R21 * ve[1] + R31 * ve[2]
+            fv += R12 * ve[0] + R22 * ve[1] + R32 * ve[2]
+            fw += R13 * ve[0] + R23 * ve[1] + R33 * ve[2]
             au = R11 * ae[0] + R21 * ae[1] + R31 * ae[2]
             av = R12 * ae[0] + R22 * ae[1] + R32 * ae[2]
             aw = R13 * ae[0] + R23 * ae[1] + R33 * ae[2]
@@ -285,9 +301,6 @@ class Plant:
                 Y += (rv + fb * a_v) * av
                 Z += (rv + fb * a_w) * aw
             D = self.D
-            if c.tilt_damping is not None:
-                c2 = math.cos(2.0 * beta)
-                D = [d * (1.0 + a * c2) for d, a in zip(D, c.tilt_damping.a)]
             X -= fb * D[0] * ur
             Y -= fb * D[1] * vr
             Z -= fb * D[2] * wr
@@ -305,25 +318,30 @@ class Plant:
 
         # propellers
         K0T, K1T, K0M, K1M = P["K_0T"], P["K_1T"], P["K_0M"], P["K_1M"]
-        vent = c.ventilation
-        if vent is not None:
+        vent, ge = c.ventilation, c.ground_effect
+        if vent is not None or ge is not None:
             depths = self.propeller_depths(t, (x, y, z, qx, qy, qz, qw), R)
-        hd, ad = c.hull_drag, c.air_drag
+        hd, ad, ud = c.hull_drag, c.air_drag, c.unit_drag
+        sag = 1.0 if c.battery_sag is None else 1.0 - c.battery_sag.rate * t  # open-loop ESCs
         for i in range(4):
-            om_i = omegas[i]
+            om_i = omegas[i] * sag
             ui = om_i * abs(om_i)
             si = wet[i]
             phi_i = 1.0
             if vent is not None:
                 phi_i = vent.phi_ventilated if self.ventilated[i] else \
                     1.0 - vent.surface_loss * math.exp(-max(depths[i], 0.0) / vent.radius)
-            KT = K0T + si * (phi_i * K1T - K0T)
+            gain = 1.0
+            if ge is not None:  # the image rotor below the water: Cheeseman-Bennett
+                height = max(-depths[i], 0.5 * ge.radius)
+                gain = 1.0 / (1.0 - (ge.radius / (4.0 * height)) ** 2)
+            KT = gain * K0T + si * (phi_i * K1T - gain * K0T)
             KM = K0M + si * (phi_i * K1M - K0M)
             hx, hy = self.h[i]
             tx, ty, tz = cb * hx, cb * hy, -sb
             rx, ry, rz = self.r[i]
             fx, fy, fz = KT * ui * tx, KT * ui * ty, KT * ui * tz
-            if hd is not None or ad is not None:
+            if hd is not None or ad is not None or ud is not None:
                 # velocity of the rotor point through the medium
                 vx = ur + q * rz - r * ry
                 vy = vr + r * rx - p * rz
@@ -332,6 +350,10 @@ class Plant:
                     sp = math.sqrt(vx * vx + vy * vy + vz * vz)
                     kq = -0.5 * self.rho * si * hd.cda_unit * sp
                     fx, fy, fz = fx + kq * vx, fy + kq * vy, fz + kq * vz
+                if ud is not None and si > 0.0:  # a flat plate normal to the thrust axis
+                    vn = vx * tx + vy * ty + vz * tz
+                    kn = -0.5 * self.rho * si * ud.cd * ud.area * vn * abs(vn)
+                    fx, fy, fz = fx + kn * tx, fy + kn * ty, fz + kn * tz
                 if ad is not None and si < 1.0:
                     vx0, vy0, vz0 = u + q * rz - r * ry, v + r * rx - p * rz, w + p * ry - q * rx
                     along = vx0 * tx + vy0 * ty + vz0 * tz

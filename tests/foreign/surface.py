@@ -2,18 +2,17 @@
 
 ``Switching.law``:
 
-- ``"propeller_blend"`` (default): each propeller on its OWN depth ``d_i`` below the local
-  surface (its point ``r_i = (+-l/sqrt2, +-l/sqrt2, -z_t)`` rotated by the attitude; the wave
-  height where it is), no hysteresis; its thrust and torque coefficients blend from air to
-  water as ``K = K_0 + s (K_1 - K_0)``, ``s = smoothstep(d_i / width + 1/2)`` over
-  ``width`` = 2 cm centred on the surface.
-- ``"propeller"``: the same depths, a sharp switch at ``d_i = 0``.
-- ``"project"``: the project's default law (``docs/model.md``): all propellers and the hull
+- ``"project"`` (default): the project's law (``docs/model.md``): all propellers and the hull
   switch together on the CoB depth, boundaries ``0`` and ``z_delta``, left upwards only
-  ``z_hyst`` beyond them (a memory, :class:`MediumMemory`). Used to validate the plant.
-
-Outside ``"project"`` the hull is wet for a CoB depth (below the local surface) ``>= 0``
-(a step, or the sphere fraction of :class:`tests.foreign.effects.SphereHull`).
+  ``z_hyst`` beyond them (a memory, :class:`MediumMemory`).
+- ``"loading"``: each propeller by the share of its blade loading that is under water
+  (:func:`tests.foreign.effects.loading_share`): its disc, of radius ``radius``, is cut by the
+  surface (the wave height where it is) across its half-height ``H = radius sqrt(1 - t_z^2)``,
+  ``t_z`` the vertical part of its thrust axis: a level disc (thrust up) switches at once as
+  its hub crosses, a vertical one (``beta = 0``) over its whole diameter. The thrust and torque
+  coefficients blend as ``K = K_0 + s (K_1 - K_0)``, no hysteresis. The hull is wet for a CoB
+  depth (below the local surface) ``>= 0`` (a step, or the sphere fraction of
+  :class:`tests.foreign.effects.SphereHull`).
 
 :class:`MediumMemory` is also the controller's belief of the medium (from the depth it sees).
 """
@@ -25,21 +24,21 @@ from dataclasses import dataclass
 __all__ = ["Switching", "MediumMemory", "AIR", "TRANSITION", "WATER", "LAWS"]
 
 AIR, TRANSITION, WATER = 0, 1, 2
-LAWS = ("propeller_blend", "propeller", "project")
+LAWS = ("project", "loading")
 
 
 @dataclass(frozen=True)
 class Switching:
-    """The switching law and its blend width (m)."""
+    """The switching law and, for ``"loading"``, the propellers' radius (m)."""
 
-    law: str = "propeller_blend"
-    width: float = 0.02
+    law: str = "project"
+    radius: float = 0.0635
 
     def __post_init__(self):
         if self.law not in LAWS:
             raise ValueError(f"unknown switching law {self.law!r}; known: {', '.join(LAWS)}")
-        if self.law == "propeller_blend" and not self.width > 0:
-            raise ValueError("the blend width must be positive")
+        if not self.radius > 0:
+            raise ValueError("the propeller radius must be positive")
 
 
 class MediumMemory:

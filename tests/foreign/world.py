@@ -34,7 +34,7 @@ __all__ = ["Flight", "FlightResult", "fly", "mission", "STATE_COLUMNS", "COMMAND
 STATE_COLUMNS = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
 COMMAND_COLUMNS = ["omega1", "omega2", "omega3", "omega4", "beta"]
 OMEGA_MAX = {"dry": 2500.0, "wet": 150.0}
-MISSIONS = ("standard", "tilts", "twice")
+MISSIONS = ("standard", "tilts", "twice", "skim", "skim_twice")
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ class Flight:
     h_max: float = 0.0025
     dither: Dither = field(default_factory=Dither)
     measured: bool = False
-    belief_hyst: float | None = 0.0
+    belief_hyst: float | None = None
 
 
 @dataclass
@@ -93,9 +93,34 @@ def mission(name: str):
                             beta_end=None if w.beta_end is None else 0.75 * w.beta_end) for w in m.waypoints)
         return replace(m, waypoints=wps)
     if name == "twice":  # flown twice back to back (it ends where it starts): two of each crossing
-        wps = m.waypoints + tuple(replace(w, t=w.t + m.duration) for w in m.waypoints)
-        return replace(m, waypoints=wps, duration=2 * m.duration)
+        return _twice(m)
+    if name in ("skim", "skim_twice"):  # after the take-off, 5 s skimming 8 cm above the water
+        wps = []
+        for w in m.waypoints:
+            if w.t == 74.0:  # the take-off's waypoint: low over the water instead of 0.3 m
+                wps += [replace(w, pos=(*w.pos[:2], -0.08)),
+                        replace(w, t=79.0, pos=(*w.pos[:2], -0.08))]
+            else:
+                wps.append(w)
+        m = replace(m, waypoints=tuple(wps))
+        return m if name == "skim" else _twice(m)
     raise ValueError(f"unknown mission {name!r}; known: {', '.join(MISSIONS)}")
+
+
+def _twice(m):
+    """The mission flown twice back to back (it ends where it starts): two of each crossing."""
+    wps = m.waypoints + tuple(replace(w, t=w.t + m.duration) for w in m.waypoints)
+    return replace(m, waypoints=wps, duration=2 * m.duration)
+
+
+def _delayed(rows: np.ndarray, k: int, t_mid: float, period: float, delays) -> np.ndarray:
+    """The command each actuator gets at ``t_mid``: the one logged ``delays[c]`` earlier (held
+    from its row's time; the first row before the start)."""
+    out = np.empty(5)
+    for c, d in enumerate(delays):
+        j = min(max(int(math.floor((t_mid - d) / period + 1e-9)), 0), k)
+        out[c] = rows[j, 12 + c]
+    return out
 
 
 def fly(flight: Flight, seed: int) -> FlightResult:
@@ -140,8 +165,10 @@ def fly(flight: Flight, seed: int) -> FlightResult:
             raise FloatingPointError(f"the foreign plant diverged at t = {t:.3f} s")
         if k == n - 1:
             break
+        delay = flight.config.actuator_delay
         for j in range(sub):
-            s = plant.step(t + j * h, s, cmd, h)
+            u = cmd if delay is None else _delayed(rows, k, t + (j + 0.5) * h, period, (*delay.motors, delay.servo))
+            s = plant.step(t + j * h, s, u, h)
     log = pd.DataFrame(rows, columns=STATE_COLUMNS + COMMAND_COLUMNS)
     log.insert(0, "t", np.arange(n) * period)
     actual = pd.DataFrame(act[:, :10], columns=["Omega1", "Omega2", "Omega3", "Omega4", "beta_actual",

@@ -20,14 +20,13 @@ Effects (each changes the plant by what its docstring says):
 - over a short open-loop response each effect moves the state by at least a documented
   amount (``CHANGE`` below).
 
-Flights: one 100-s flight of the control case (cached for the session, timed), reproducible
+Flights: one 100-s flight of the control case (cached for the session), reproducible
 from its seed (seeds 9101-9199 here; ``alioth synth``'s tests use 1-23).
 """
 
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -42,8 +41,8 @@ from model.parameters import Parameters
 from tests.foreign import geometry
 from tests.foreign.catalogue import CASES, case, flight_of, make_log
 from tests.foreign.config import PlantConfig
-from tests.foreign.effects import (AirDrag, HullDrag, MotorDynamics, ServoRate, SphereHull, TiltDamping,
-                                   Ventilation, Waves, sphere_fraction)
+from tests.foreign.effects import (AirDrag, BatterySag, Current, GroundEffect, HullDrag, MotorDynamics, ServoRate,
+                                   SphereHull, UnitDrag, Ventilation, Waves, loading_share, sphere_fraction)
 from tests.foreign.params import TABLE_I, water_density
 from tests.foreign.plant import Plant, state_from_euler
 from tests.foreign.surface import MediumMemory, Switching
@@ -146,25 +145,41 @@ def test_free_response_from_a_tilt_agrees_with_the_project_model(name):
 
 # -- the switching laws ------------------------------------------------------------------------
 
-def test_project_law_has_its_hysteresis_and_the_foreign_laws_switch_each_propeller():
+def test_project_law_has_its_hysteresis_and_the_foreign_law_switches_each_propeller():
     zd, zh = TABLE_I["z_delta"], TABLE_I["z_hyst"]
     mem = MediumMemory(zd, zh)
     assert [mem.update(z) for z in (-0.1, 0.0, zd - 1e-4, zd, zd - 0.005, zd - zh - 1e-4, -0.005, -zh - 1e-4)] \
         == [0, 1, 1, 2, 2, 1, 1, 0]
-    level = [0, 0, zd, 0, 0, 0, 0, 0, 0, 0, 0, 0]
-    blend = Plant(PlantConfig())
-    sharp = Plant(PlantConfig(switching=Switching("propeller")))
-    fb, s = blend.wetness(0.0, state_from_euler(level))
-    assert fb == 1.0 and s == pytest.approx([0.5] * 4)  # the propeller plane at the surface
-    for dz, want in ((0.01, 1.0), (-0.01, 0.0), (0.005, 0.84375)):
-        _, s = blend.wetness(0.0, state_from_euler([0, 0, zd + dz, 0, 0, 0, 0, 0, 0, 0, 0, 0]))
-        assert s == pytest.approx([want] * 4)
+    own = Plant(PlantConfig(switching=Switching("loading")))
+    radius = Switching("loading").radius
+    zt = TABLE_I["z_t"]
+    # a vertical disc (beta = 0, level): the surface cuts it over its whole diameter
+    for d, want in ((0.0, 0.5), (radius / 2, loading_share(0.5)), (-radius / 2, 1 - loading_share(0.5)),
+                    (1.01 * radius, 1.0), (-1.01 * radius, 0.0)):
+        fb, s = own.wetness(0.0, state_from_euler([0, 0, zt + d, 0, 0, 0, 0, 0, 0, 0, 0, 0]), beta=0.0)
+        assert s == pytest.approx([want] * 4), d
+    # a level disc (thrust up): it switches at once as its hub crosses
+    for d, want in ((1e-4, 1.0), (-1e-4, 0.0)):
+        _, s = own.wetness(0.0, state_from_euler([0, 0, zt + d, 0, 0, 0, 0, 0, 0, 0, 0, 0]), beta=math.pi / 2)
+        assert s == [want] * 4
     rolled = [0, 0, zd, 0.2, 0, 0, 0, 0, 0, 0, 0, 0]  # right side down: motors 1 and 4 wet
-    _, s = sharp.wetness(0.0, state_from_euler(rolled))
+    _, s = own.wetness(0.0, state_from_euler(rolled), beta=math.pi / 2)
     assert s == [1.0, 0.0, 0.0, 1.0]
-    depths = sharp.propeller_depths(0.0, state_from_euler(rolled))
+    depths = own.propeller_depths(0.0, state_from_euler(rolled))
     side = TABLE_I["l"] * math.sqrt(0.5) * math.sin(0.2)
     assert depths[0] == pytest.approx(zd - TABLE_I["z_t"] * math.cos(0.2) + side, abs=1e-12)
+
+
+def test_the_loading_share_integrates_the_loading_over_the_immersed_disc():
+    """The share against a Monte Carlo integral of the loading ``r`` over the disc below the
+    surface line (1e5 points, 3 standard errors), and its symmetry ``F(-u) = 1 - F(u)``."""
+    rng = np.random.default_rng(9330)
+    r = np.sqrt(rng.random(100_000))  # uniform over the unit disc
+    y = r * np.sin(rng.uniform(0, 2 * math.pi, r.size))
+    for u in (-0.7, -0.2, 0.3, 0.8):
+        mc = float(np.sum(r * (y <= u)) / np.sum(r))
+        assert loading_share(u) == pytest.approx(mc, abs=3 * 0.5 / math.sqrt(r.size) + 2e-4), u
+        assert loading_share(-u) == pytest.approx(1 - loading_share(u), abs=1e-9)
 
 
 # -- each effect changes the plant by its formula ----------------------------------------------
@@ -205,11 +220,36 @@ def test_air_drag_is_bluff_body_plus_rotor_drag():
 
 
 @pytest.mark.parametrize("beta", [0.0, -math.pi / 2, -0.6])
-def test_tilt_damping_scales_the_linear_damping_by_cos_2beta(beta):
+def test_unit_drag_is_a_flat_plate_across_each_units_axis(beta):
     y = [0, 0, 1.0, 0, 0, 0, 0.2, -0.1, 0.3, 0.1, -0.2, 0.3]
-    d = _delta_wrench(PlantConfig(tilt_damping=TiltDamping()), y, [0, 0, 0, 0, beta])
-    D = np.array([TABLE_I[k] for k in ("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")])
-    assert np.allclose(d, -D * np.array(TiltDamping().a) * math.cos(2 * beta) * np.array(y[6:]), rtol=1e-9, atol=1e-14)
+    d = _delta_wrench(PlantConfig(unit_drag=UnitDrag()), y, [0, 0, 0, 0, beta])
+    ud, rho = UnitDrag(), water_density(TABLE_I)
+    want = np.zeros(6)
+    v, w = np.array(y[6:9]), np.array(y[9:12])
+    for i in range(4):
+        t = geometry.thrust_axis(i, beta)
+        r = np.array([*(a * TABLE_I["l"] * math.sqrt(0.5) for a in geometry.ARM[i]), -TABLE_I["z_t"]])
+        vn = float(t @ (v + np.cross(w, r)))
+        f = -0.5 * rho * ud.cd * ud.area * vn * abs(vn) * t
+        want += np.r_[f, np.cross(r, f)]
+    assert np.allclose(d, want, rtol=1e-9, atol=1e-14)
+
+
+def test_current_and_ground_effect_and_battery_sag_act_as_stated():
+    c = Current()
+    at_rest = _delta_wrench(PlantConfig(current=c), [0, 0, 1.0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0.0])
+    assert at_rest[:2] == pytest.approx([TABLE_I["X_u"] * c.velocity[0], TABLE_I["Y_v"] * c.velocity[1]], rel=1e-9)
+    assert np.linalg.norm(at_rest[:2]) > 0.9  # N
+    ge, om = GroundEffect(), 1200.0
+    zt = TABLE_I["z_t"]
+    low = _delta_wrench(PlantConfig(ground_effect=ge), [0, 0, -0.13, 0, 0, 0, 0, 0, 0, 0, 0, 0],
+                        [om] * 4 + [math.pi / 2])
+    h = 0.13 + zt
+    assert -low[2] == pytest.approx(4 * TABLE_I["K_0T"] * om * om * (1 / (1 - (ge.radius / (4 * h)) ** 2) - 1), rel=1e-9)
+    plant, s = Plant(PlantConfig(battery_sag=BatterySag())), state_from_euler([0, 0, -2.0] + [0] * 9, [om] * 4, math.pi / 2)
+    nom = Plant(PlantConfig()).wrench(100.0, s, [om] * 4 + [math.pi / 2])[2] - TABLE_I["m"] * TABLE_I["g"]
+    sag = plant.wrench(100.0, s, [om] * 4 + [math.pi / 2])[2] - TABLE_I["m"] * TABLE_I["g"]
+    assert sag / nom == pytest.approx((1 - BatterySag().rate * 100.0) ** 2, rel=1e-9)
 
 
 def test_motors_follow_the_second_order_step_response():
@@ -252,7 +292,7 @@ def test_sphere_hull_fraction_and_buoyancy():
 
 def test_ventilation_has_hysteresis():
     v = Ventilation()
-    plant = Plant(PlantConfig(ventilation=v, switching=Switching("propeller")))
+    plant = Plant(PlantConfig(ventilation=v, switching=Switching("loading")))
     zt = TABLE_I["z_t"]
 
     def at(depth):
@@ -271,7 +311,7 @@ def test_ventilation_has_hysteresis():
     vent = plant.wrench(0.0, s, cmd)[2]
     plant.ventilated = [False] * 4
     wet = plant.wrench(0.0, s, cmd)[2]
-    nominal = Plant(PlantConfig(switching=Switching("propeller"))).wrench(0.0, s, cmd)[2]
+    nominal = Plant(PlantConfig(switching=Switching("loading"))).wrench(0.0, s, cmd)[2]
     buoy = (TABLE_I["m"] * TABLE_I["g"] - TABLE_I["B"])
     thrust = nominal - buoy
     assert vent - buoy == pytest.approx(v.phi_ventilated * thrust, rel=1e-9)
@@ -307,7 +347,9 @@ def test_parameter_error_case_changes_table_i():
 CHANGE = {
     "hull_drag": (WET, CMD_WET, 1.5, 8, 0.05),  # heave speed, m/s (measured 0.073)
     "air_drag": (DRY, CMD_DRY, 0.3, 6, 0.2),  # surge speed, m/s
-    "tilt_damping": (WET, CMD_WET, 1.5, 8, 0.015),  # heave speed, m/s (measured 0.025)
+    "unit_drag": (WET, CMD_WET, 1.5, 8, 0.01),  # heave speed, m/s
+    "current": (WET, CMD_WET, 1.5, 6, 0.05),  # surge speed, m/s
+    "battery_sag": (DRY, CMD_DRY, 1.5, 2, 0.002),  # depth, m (measured 0.0043: 0.1 % thrust by 1.5 s)
     "motor_dynamics": (DRY, CMD_DRY, 1.5, 2, 0.3),  # depth, m (speeds start at half)
     "waves": ([0, 0, 0.1, 0, 0, 0, 0, 0, 0, 0, 0, 0], [20, 20, 20, 20, -0.6], 1.5, 8, 0.06),  # heave speed
 }
@@ -326,15 +368,13 @@ def test_each_effect_changes_a_short_response(name):
 
 @pytest.fixture(scope="session")
 def control_flight():
-    t0 = time.perf_counter()
-    r = flight_of(case("control").flight, 9101)
-    return r, time.perf_counter() - t0
+    return flight_of(case("control").flight, 9101), None
 
 
-def test_control_flight_flies_the_mission_in_time(control_flight):
-    r, wall = control_flight
+def test_control_flight_flies_the_mission(control_flight):
+    """(Its wall time is a benchmark: ``foreign_flight_s`` of ``make bench``.)"""
+    r, _ = control_flight
     log = r.log
-    assert wall < 20.0  # measured 5-6 s alone on this machine (2 shared cores)
     assert len(log) == 10001 and log["t"].iloc[-1] == pytest.approx(100.0)
     assert log["z"].max() > 1.8 and log["z"].iloc[-1] == pytest.approx(-1.5, abs=0.1)
     assert np.hypot(log["x"].iloc[-1], log["y"].iloc[-1]) < 0.3
@@ -342,7 +382,7 @@ def test_control_flight_flies_the_mission_in_time(control_flight):
     assert om.min() >= 0.0 and om.max() <= 2500.0
     wet = r.actual["belief"].to_numpy() == 2
     assert om[wet].max() <= 150.0 and wet.mean() > 0.5
-    assert (r.actual[["s1", "s2", "s3", "s4"]].to_numpy() % 1.0 > 0).any()  # the blend was crossed
+    assert set(np.unique(r.actual[["s1", "s2", "s3", "s4"]].to_numpy())) == {0.0, 1.0}  # the project's law
 
 
 def test_flights_are_reproducible_from_their_seed():

@@ -1,22 +1,20 @@
 """The gap diagnosis on the foreign test world: logs the project's own formulas did not make.
 
 ``tests/foreign/`` is a second plant written from the paper and its errata without the
-candidate library's formulas, its effects in other functional forms, its propellers switching
-medium each on its own depth and blended over 2 cm (no hysteresis band), flown by the project's
-controller with its own excitation and faults (tests/foreign/README.md). Its logs are made here
-with a seed no development run used (:data:`SEED`), diagnosed with default settings, and judged
-by what a right answer is on such data:
+candidate library's formulas, its effects in other functional forms (none within 5 % RMS of a
+library form: ``test_foreign_forms.py``), flown by the project's controller with its own
+excitation and faults (``tests/foreign/README.md``). Each case carries its expected answer from
+physics (``tests.foreign.catalogue.Expect``), and each is asserted WHOLE
+(``tests.foreign.judge``): the full set of causes, the medium of the leading bin, the physical
+equivalents of the fitted parameters within their tolerances, a shrink of at least 0.5 where a
+cause is named; no cause and no gap on a flight without an effect; no library cause on an
+effect outside the library, and the remainder naming its dependence; a refusal where the log
+cannot be right.
 
-* a control flight (no effect) is ``no_gap``, with white noise and with coloured (0.15 s)
-  estimator-like noise;
-* a single effect is found where it acts (the leading ``where`` entry in its medium), and named
-  as its nearest library cause, ``explained`` or, its form being foreign, ``partly_explained``;
-* no cause is named that does not shrink the held-out simulation gap by 20 % where it acts;
-* logs in a wrong frame are refused in one line (exit 2).
-
-Measured with seeds 9001-9003 (docs/diagnosis.md, "The foreign test world"); the tolerances
-below are those verdicts, not fitted values: the foreign forms have no library parameters to
-compare with.
+The logs are made at :data:`SEED`, a seed no development run used (development uses
+9001-9009). ``make test`` diagnoses the cases of ``SMOKE``; ``make validate`` every case
+(``-m validate``). A case the diagnosis misses today is a strict xfail with the reason
+(:data:`MISSES`): the suite shows every miss and fails when one starts to pass unnoticed.
 """
 
 from __future__ import annotations
@@ -26,72 +24,49 @@ import json
 import pytest
 
 from analysis.cli import main
+from tests.foreign.catalogue import CASES, SMOKE
+from tests.foreign.judge import judge
 
-SEED = 9137
+SEED = 9463
 
-#: case -> (nearest library cause, media where its leading `where` entry may lie)
-EFFECTS = {
-    "hull_drag": ("quadratic_damping", {"water", "transition"}),
-    "air_drag": ("air_drag", {"air"}),
-    "tilt_damping": ("beta_hydrodynamics", {"water", "transition"}),
-    "motor_dynamics": ("motor_lag", {"air", "water", "transition"}),
-    "servo_rate": ("servo_lag", {"water", "transition"}),
-    "parameter_error": ("parameter_error", {"air", "water", "transition"}),
-    # a ventilating propeller is seen at each take-off: two flights, so that it can be validated
-    # on a held-out one (at seed 9011 it is `unexplained`, no cause named)
-    "ventilation_twice": ("surface_thrust_loss", {"transition"}),
-}
-FRAMES = ("frame_altitude", "frame_z_w", "frame_enu", "frame_flu")
+#: case -> why the diagnosis misses it today (measured at SEED; docs/diagnosis.md, section 8)
+MISSES: dict[str, str] = {}
 
 
 @pytest.fixture(scope="module")
 def diagnosed(foreign_log, tmp_path_factory):
-    """``case -> diagnosis JSON`` of the case's log at :data:`SEED`, each diagnosed once."""
+    """``case -> diagnosis JSON`` (or ``{"refused": True, "message"}``) at :data:`SEED`."""
     out = tmp_path_factory.mktemp("foreign_diag")
     cache: dict = {}
 
-    def get(case: str) -> dict:
-        if case not in cache:
-            log = foreign_log(case, SEED)
-            path = out / f"{case}.json"
-            assert main(["diagnose", str(log), "--json", str(path), "--no-ceiling"]) == 0
-            cache[case] = json.loads(path.read_text())
-        return cache[case]
+    def get(c) -> dict:
+        if c.name not in cache:
+            log = foreign_log(c.name, SEED)
+            path = out / f"{c.name}.json"
+            code = main(["diagnose", str(log), "--json", str(path), *c.options])
+            cache[c.name] = json.loads(path.read_text()) if code == 0 else {"refused": code == 2, "code": code}
+            assert code in (0, 2), code
+        return cache[c.name]
 
     return get
 
 
-@pytest.mark.parametrize("case", ["control", "control_coloured"])
-def test_a_control_flight_has_no_gap(diagnosed, case):
-    result = diagnosed(case)
-    assert result["verdict"] == "no_gap", (result["where"][:3], result["notes"])
-    assert result["cause"] is None and result["causes"] == []
+def _param(c):
+    marks = [] if c.name in SMOKE else [pytest.mark.validate]
+    if c.name in MISSES:
+        marks.append(pytest.mark.xfail(strict=True, reason=MISSES[c.name]))
+    return pytest.param(c, marks=marks, id=c.name)
 
 
-@pytest.mark.parametrize("case", sorted(EFFECTS))
-def test_a_foreign_effect_is_found_where_it_acts_and_named_as_its_nearest_cause(diagnosed, case):
-    cause, media = EFFECTS[case]
-    result = diagnosed(case)
-    assert result["verdict"] in ("explained", "partly_explained"), (result["verdict"], result["notes"])
-    assert result["cause"] == cause, (result["causes"], result["notes"])
-    assert result["where"][0]["medium"] in media, result["where"][:3]
-    for name in result["causes"]:
-        assert result["cause_shrink"][name] >= 0.2, result["cause_shrink"]
-    assert result["gap"]["shrink"] >= 0.2
+@pytest.mark.parametrize("case", [_param(c) for c in CASES])
+def test_the_whole_answer(diagnosed, case):
+    grade, problems = judge(case.expect, diagnosed(case))
+    assert grade == "right", (case.truth, grade, problems)
 
 
-def test_states_logged_late_are_a_command_delay_not_a_motor_lag(diagnosed):
-    """States delayed 20 ms against the commands (a logger's fault): the log cannot tell that
-    from commands reaching the actuators 20 ms late, so the cause is ``command_delay`` with the
-    log's delay within 5 ms, and no lag is named."""
-    result = diagnosed("control_delay20")
-    assert result["causes"] == ["command_delay"], (result["causes"], result["notes"])
-    assert abs(result["model"]["params"]["delay_s"] - 0.02) <= 0.005, result["model"]["params"]
-
-
-@pytest.mark.parametrize("case", FRAMES)
-def test_a_log_in_a_wrong_frame_is_refused_in_one_line(foreign_log, tmp_path, capsys, case):
-    log = foreign_log(case, SEED)
+@pytest.mark.parametrize("case", [_param(c) for c in CASES if c.expect.kind == "refuse"])
+def test_a_refused_log_says_why_in_one_line(foreign_log, tmp_path, capsys, case):
+    log = foreign_log(case.name, SEED)
     assert main(["diagnose", str(log), "--json", str(tmp_path / "out.json")]) == 2
     err = [line for line in capsys.readouterr().err.splitlines() if ": error: " in line]
     assert len(err) == 1 and ": refused (" in err[0], err
