@@ -86,7 +86,7 @@ class MediumError(LogError):
 
 class RefusedLogError(LogError):
     """A well-formed log that cannot be right: its states contradict each other or gravity
-    (:mod:`analysis.gap.sanity`). ``check`` names the check, ``statistics`` its numbers."""
+    (:mod:`analysis.gap.checks.refusals`). ``check`` names the check, ``statistics`` its numbers."""
 
     check: str = ""
     statistics: dict = {}

@@ -1,17 +1,20 @@
 """The flight log in memory: :class:`FlightLog` and the column names of CONTRACTS.
 
-Shared by the readers and writers (:mod:`.logs` for CSV and validation, :mod:`.ulog` for PX4
-ULog), which import it and never each other's internals.
+The first stage object of the diagnosis: the log as read, immutable (a frozen dataclass whose
+arrays are read-only views), handed to every later stage. Shared by the readers and writers
+(:mod:`.csvlog` for CSV, :mod:`.ulog` for PX4 ULog, :mod:`.validate`), which import it and
+never each other's internals.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
-from .errors import MissingColumnError
+from ..errors import MissingColumnError
 
 __all__ = ["STATE_COLUMNS", "COMMAND_COLUMNS", "REQUIRED", "KNOWN_EXTRA", "SIGMA_COLUMNS", "MEDIUM_NAMES",
            "FlightLog"]
@@ -28,9 +31,19 @@ SIGMA_COLUMNS = tuple(f"sigma_{c}" for c in STATE_COLUMNS)
 MEDIUM_NAMES = ("air", "transition", "water")
 
 
-@dataclass
+def _read_only(a):
+    """A read-only view of an array (anything else as it is)."""
+    if not isinstance(a, np.ndarray):
+        return a
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+@dataclass(frozen=True)
 class FlightLog:
-    """A flight log in SI units.
+    """A flight log in SI units, immutable: its arrays are read-only views (derive a changed log
+    with :func:`dataclasses.replace`).
 
     Attributes
     ----------
@@ -55,6 +68,11 @@ class FlightLog:
     source: str = ""
     meta: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        for name in ("t", "y", "cmd"):
+            object.__setattr__(self, name, _read_only(getattr(self, name)))
+        object.__setattr__(self, "extra", {k: _read_only(v) for k, v in self.extra.items()})
+
     def __len__(self) -> int:
         return len(self.t)
 
@@ -75,6 +93,16 @@ class FlightLog:
             return self.extra[name]
         except KeyError:
             raise MissingColumnError(f"the log has no column {name!r}") from None
+
+    def noise_sigma(self) -> np.ndarray:
+        """White-noise standard deviation (12,) of each state column from its third differences.
+
+        For white noise of variance s^2 the third difference has variance 20 s^2; a smooth signal
+        sampled fast contributes nearly nothing, and the median absolute deviation ignores the
+        few steps (medium switches).
+        """
+        d3 = np.diff(self.y, 3, axis=0)
+        return 1.4826 * np.median(np.abs(d3 - np.median(d3, axis=0)), axis=0) / math.sqrt(20.0)
 
     def has(self, *names: str) -> bool:
         """True if every column named is present."""

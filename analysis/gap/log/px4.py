@@ -24,7 +24,7 @@ columns                sources, in order                                        
                        2. ``actuator_servos.control[0]``                                x pi/2
                        (channel N: ``actuator_outputs.output[N-1]``, PWM -> [-1, 1] x pi/2)
 ``omega_meas1..4``     ``esc_status.esc[0..3].esc_rpm`` (optional)                      x 2 pi / 60
-``sigma_*``            the estimator's variances (:mod:`analysis.gap.px4var`)
+``sigma_*``            the estimator's variances (:mod:`analysis.gap.log.px4var`)
 =====================  ==============================================================  =============
 
 PWM ranges per channel ``n``: ``PWM_MAIN_MINn``/``PWM_MAIN_MAXn`` (v1.13 on; before: -1 or
@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ChannelError, NoSourceError
+from ..errors import ChannelError, NoSourceError
 from .flightlog import FlightLog
 from .px4var import estimator_sigmas
 from .quat import euler_of_quat, rot_of_quat

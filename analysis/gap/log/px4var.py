@@ -26,7 +26,7 @@ Covariance layouts: the 24-state EKF (``states[0..23]``) orders its states quate
 velocity NED 4-6, position NED 7-9 (then biases, magnetic field, wind); the 25-state one
 rotation error 0-2, velocity 3-5, position 6-8 in ``covariances``. The diagnosis's noise floor
 is estimated from the data unless ``--noise log`` asks for these columns' standard deviations
-(:func:`analysis.gap.noise.with_log_sigmas`, docs/diagnosis.md).
+(:func:`analysis.gap.evidence.noise.with_log_sigmas`, docs/diagnosis.md).
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def estimator_sigmas(tp, t_us: np.ndarray, q: np.ndarray, R: np.ndarray) -> tupl
 
     Parameters
     ----------
-    tp : analysis.gap.px4.Topics
+    tp : analysis.gap.log.px4.Topics
     t_us : ndarray (N,)
         The log's sample times (us, the ULog's clock).
     q : ndarray (N, 4)

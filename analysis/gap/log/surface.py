@@ -38,11 +38,11 @@ from scipy.ndimage import uniform_filter1d
 
 from model.parameters import Parameters
 
-from .engine import Engine, euler_to_quat_np, plant_states
+from ..plant.engine import Engine, euler_to_quat_np, plant_states
+from ..plant.inputs import motor_speeds
+from ..plant.media import derive_medium
 from .flightlog import FlightLog
-from .inputs import motor_speeds
 from .quat import rot_of_quat
-from .residuals import derive_medium, noise_sigma
 
 __all__ = ["CLIP", "FUSE_S", "GAIN_MIN", "SurfaceEstimate", "Surface", "fused_depth",
            "estimate_surface", "resolve_surface"]
@@ -158,7 +158,7 @@ class _Cost:
             A.append(0.5 * a * self.h[:, None])
         self.A = np.array(A)
         self.dnu = np.diff(y[:, 6:12], axis=0)
-        self.sig = np.maximum(noise_sigma(y)[6:12] * math.sqrt(2.0), 1e-9)
+        self.sig = np.maximum(log.noise_sigma()[6:12] * math.sqrt(2.0), 1e-9)  # z, shifted, is not used
         self.pure = np.array([self._chi2(self.A[m]) for m in range(3)])  # (3, N-1)
         self.k = np.arange(len(self.h))
 
@@ -248,7 +248,7 @@ def estimate_surface(log: FlightLog, params: Parameters | None = None, engine: E
     se_fit = max(float(near.max() - near.min()) / 2.0, 0.0001 / 2.0)
     _, m, sw = cost.per_interval(s3)
     events = _events(log, cost, s3, m, sw, grid)
-    sig = noise_sigma(log.y)
+    sig = log.noise_sigma()
     n_w = max(1, int(round(FUSE_S / float(np.median(np.diff(log.t))))))
     h = float(np.median(np.diff(log.t)))
     sd_depth = math.sqrt(sig[2] ** 2 / n_w + float(np.mean(sig[6:9] ** 2)) * h**2 * n_w / 12.0)

@@ -29,8 +29,10 @@ from model.dynamics import AIR, WATER
 from model.effects import EFFECTS, TRUTH
 from model.parameters import LIMITS, Parameters
 
-from .errors import EffectNameError
-from .logs import COMMAND_COLUMNS, STATE_COLUMNS, FlightLog, write_csv
+from ..errors import EffectNameError
+from ..plant.inputs import motor_speeds, sensed_speeds, servo_tilt
+from .csvlog import write_csv
+from .flightlog import COMMAND_COLUMNS, STATE_COLUMNS, FlightLog
 
 __all__ = [
     "EXTENSIONS",
@@ -317,13 +319,10 @@ MEASURED_NOISE = {"omega": 2.0, "beta": 0.005}
 
 def _measured(flight: Flight, plant: Parameters, rng: np.random.Generator) -> dict:
     """What an ESC and a servo encoder would report: the plant's actual speeds and tilt."""
-    from .inputs import motor_speeds, servo_tilt
-    from .measured import _effective
-
     h = np.diff(flight.t)
     om = motor_speeds(flight.u[:, :4], h, flight.medium, plant, flight.x[:, 2])
     q, k = plant["Q_max_water"], plant["K_1M"]
-    om = _effective(om, flight.medium, math.sqrt(q / k) if q > 0 else 0.0)
+    om = sensed_speeds(om, flight.medium, math.sqrt(q / k) if q > 0 else 0.0)
     om = om + rng.standard_normal(om.shape) * MEASURED_NOISE["omega"]
     beta = servo_tilt(flight.u[:, 4], h, plant) + rng.standard_normal(len(h) + 1) * MEASURED_NOISE["beta"]
     out = {f"omega_meas{i + 1}": om[:, i] for i in range(4)}

@@ -1,11 +1,11 @@
 """PX4 ULog flight logs: read (pyulog) into the columns of CONTRACTS, and write them back.
 
-:func:`read_ulog` loads the topics with pyulog and maps them with :mod:`analysis.gap.px4`
+:func:`read_ulog` loads the topics with pyulog and maps them with :mod:`analysis.gap.log.px4`
 (the sources of every column and their order of preference across PX4 generations are there
 and in docs/diagnosis.md); the mapping used is in ``log.meta["mapping"]``. :func:`write_ulog`
 writes a log in the layout of PX4 v1.13 and later (``vehicle_angular_velocity``,
 ``actuator_motors``, ``actuator_servos``), as ``alioth synth --out LOG.ulg`` does, with
-:class:`analysis.gap.ulogwrite.ULogWriter`.
+:class:`analysis.gap.log.ulogwrite.ULogWriter`.
 
 Motor order is PX4's quad-X (the CONTRACTS order), so no remapping. ``omega_scale`` (default
 :data:`OMEGA_SCALE`) is the speed of a full motor command; it depends on the ESC setup.
@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .errors import LogFormatError
+from ..errors import LogFormatError
 from .flightlog import FlightLog
 from .px4 import OMEGA_SCALE, READ_TOPICS, Options, Topics, build_log
 from .quat import rot_of_quat
@@ -52,7 +52,7 @@ def read_topics(path) -> Topics:
 
 def read_ulog(path, omega_scale: float = OMEGA_SCALE, beta: float | None = None,
               tilt_channel: int | None = None) -> FlightLog:
-    """Read a PX4 ULog into a :class:`FlightLog` (not validated: see :func:`analysis.gap.logs.validate`).
+    """Read a PX4 ULog into a :class:`FlightLog` (not validated: see :func:`analysis.gap.log.validate.validate`).
 
     Parameters
     ----------
@@ -83,7 +83,7 @@ def write_ulog(log: FlightLog, path, omega_scale: float = OMEGA_SCALE) -> None:
     as NED velocities ``R v``, the commands as normalised ``control`` values; measured motor
     speeds ``omega_meas1..4``, if the log has them, as ``esc_status`` rpm.
     """
-    from .engine import euler_to_quat_np
+    from ..plant.engine import euler_to_quat_np
 
     t_us = np.round((log.t - log.t[0]) * 1e6).astype(np.int64) + 1_000_000
     q = euler_to_quat_np(log.y[:, 3:6])

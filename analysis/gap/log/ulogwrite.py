@@ -8,7 +8,7 @@ in time order). Field names are given flattened as pyulog reports them: ``q[0]``
 ``esc[3].esc_rpm``; an array field may also be given whole as a 2-D array under its name
 (``q``). Fields not given are written as zeros.
 
-Used by ``alioth synth --out LOG.ulg`` (:func:`analysis.gap.ulog.write_ulog`) and by the tests,
+Used by ``alioth synth --out LOG.ulg`` (:func:`analysis.gap.log.ulog.write_ulog`) and by the tests,
 which write logs in the layouts of several PX4 generations.
 """
 

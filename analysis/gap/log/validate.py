@@ -1,55 +1,30 @@
-"""Flight logs: the CSV of CONTRACTS and PX4 ULog, read into one :class:`FlightLog` and validated.
-
-The CSV has a header row and one row per sample: ``t``, the states ``x y z phi theta psi u v w
-p q r`` and the commands ``omega1..omega4 beta`` (see :data:`REQUIRED`). Any other column is
-kept in :attr:`FlightLog.extra`, in order, and written back by :func:`write_csv`; the diagnosis
-uses those it knows (:data:`KNOWN_EXTRA`). ULog files go through :mod:`analysis.gap.ulog`.
-
-:func:`validate` raises an error naming the problem, the row and the column: a missing column
-(:class:`MissingColumnError`), a cell that is not a number, NaN or Inf, time that does not
-increase strictly, angles that look like degrees, a gap between samples longer than
-``Checks.max_gap``, samples sparser than ``Checks.min_rate``, a log shorter than
-``Checks.min_duration`` and a ``medium`` column that contradicts the depth.
+"""Validation of a flight log, CSV or ULog: :func:`validate` raises an error naming the problem,
+the row and the column: a NaN or Inf, time that does not increase strictly, angles that look
+like degrees, a gap between samples longer than ``Checks.max_gap``, samples sparser than
+``Checks.min_rate``, a log shorter than ``Checks.min_duration`` and a ``medium`` column that
+contradicts the depth.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
-from .errors import (
+from ..errors import (
     DegreesError,
-    LogFormatError,
-    LogNotFoundError,
     MediumError,
-    MissingColumnError,
     NonFiniteError,
-    NonNumericError,
     SampleGapError,
     SampleRateError,
     ShortLogError,
     TimeOrderError,
 )
-from .flightlog import COMMAND_COLUMNS, KNOWN_EXTRA, MEDIUM_NAMES, REQUIRED, STATE_COLUMNS, FlightLog
+from .csvlog import row_label
+from .flightlog import MEDIUM_NAMES, REQUIRED, STATE_COLUMNS, FlightLog
 
-__all__ = [
-    "STATE_COLUMNS",
-    "COMMAND_COLUMNS",
-    "REQUIRED",
-    "KNOWN_EXTRA",
-    "MEDIUM_NAMES",
-    "FlightLog",
-    "Checks",
-    "read_log",
-    "read_csv",
-    "from_frame",
-    "validate",
-    "write_csv",
-]
+__all__ = ["Checks", "validate"]
 
 @dataclass(frozen=True)
 class Checks:
@@ -76,117 +51,6 @@ class Checks:
     degrees: bool = True
 
 
-def _row(i: int) -> str:
-    return f"data row {i + 1} (line {i + 2})"
-
-
-def read_log(path, checks: Checks | None = None) -> FlightLog:
-    """Read and validate a flight log, CSV or PX4 ULog (by its magic bytes).
-
-    Parameters
-    ----------
-    path : str or Path
-        The file.
-    checks : Checks, optional
-        Validation thresholds (default :class:`Checks`).
-
-    Returns
-    -------
-    FlightLog
-
-    Raises
-    ------
-    LogError
-        A subclass naming the problem (see the module docstring); ``FileNotFoundError`` if the
-        file does not exist.
-    """
-    path = Path(path)
-    if not path.exists():
-        raise LogNotFoundError(f"flight log {str(path)!r} does not exist")
-    with open(path, "rb") as fh:
-        magic = fh.read(7)
-    if magic == b"ULog\x01\x12\x35":
-        from .ulog import read_ulog
-
-        log = read_ulog(path)
-    else:
-        log = read_csv(path)
-    validate(log, checks)
-    return log
-
-
-def read_csv(path) -> FlightLog:
-    """Read the CSV of CONTRACTS (not validated beyond the columns and numbers: see :func:`validate`)."""
-    try:
-        frame = pd.read_csv(path, engine="pyarrow")
-    except Exception:  # noqa: BLE001 - pyarrow's errors are terse: let the C parser explain
-        try:
-            frame = pd.read_csv(path)
-        except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
-            raise LogFormatError(f"{path}: not a CSV flight log ({exc})") from None
-    return from_frame(frame, str(path))
-
-
-def from_frame(frame: pd.DataFrame, source: str = "") -> FlightLog:
-    """A :class:`FlightLog` of a DataFrame with the CONTRACTS columns (names are stripped)."""
-    frame = frame.rename(columns=lambda c: str(c).strip())
-    missing = [c for c in REQUIRED if c not in frame.columns]
-    if missing:
-        raise MissingColumnError(
-            f"{source or 'log'}: missing column(s) {', '.join(missing)}; required: {' '.join(REQUIRED)}"
-        )
-    numeric = {}
-    for c in REQUIRED:
-        numeric[c] = _numeric(frame[c], c, source)
-    extra = {}
-    for c in frame.columns:
-        if c in REQUIRED:
-            continue
-        col = frame[c]
-        if c == "medium" and not pd.api.types.is_numeric_dtype(col):
-            extra[c] = _medium_codes(col, source)
-        elif pd.api.types.is_numeric_dtype(col):
-            extra[c] = col.to_numpy(dtype=float)
-        else:
-            extra[c] = col.to_numpy()
-    y = np.column_stack([numeric[c] for c in STATE_COLUMNS])
-    cmd = np.column_stack([numeric[c] for c in COMMAND_COLUMNS])
-    return FlightLog(numeric["t"], y, cmd, extra, source)
-
-
-def _numeric(col: pd.Series, name: str, source: str) -> np.ndarray:
-    if pd.api.types.is_numeric_dtype(col):
-        return col.to_numpy(dtype=float)
-    values = pd.to_numeric(col, errors="coerce")
-    bad = values.isna() & col.notna() & ~col.astype(str).str.strip().str.lower().isin(["nan", "inf", "-inf", ""])
-    if bad.any():
-        i = int(np.flatnonzero(bad.to_numpy())[0])
-        raise NonNumericError(f"{source or 'log'}: {_row(i)}, column {name!r}: {col.iloc[i]!r} is not a number")
-    return values.to_numpy(dtype=float)
-
-
-def _medium_codes(col: pd.Series, source: str) -> np.ndarray:
-    names = {n: float(i) for i, n in enumerate(MEDIUM_NAMES)}
-    out = np.empty(len(col))
-    for i, v in enumerate(col.astype(str).str.strip().str.lower()):
-        if v in names:
-            out[i] = names[v]
-        else:
-            try:
-                out[i] = float(v)
-            except ValueError:
-                raise MediumError(
-                    f"{source or 'log'}: {_row(i)}, column 'medium': {v!r} is not a medium "
-                    f"(expected 0/1/2 or {'/'.join(MEDIUM_NAMES)})"
-                ) from None
-    return out
-
-
-def write_csv(log: FlightLog, path) -> None:
-    """Write a log as the CSV of CONTRACTS (full float precision), extra columns after."""
-    log.to_frame().to_csv(path, index=False, float_format="%.9g")
-
-
 def validate(log: FlightLog, checks: Checks | None = None) -> None:
     """Check a log; raise the first problem found, naming it (see the module docstring)."""
     checks = checks or Checks()
@@ -200,12 +64,13 @@ def validate(log: FlightLog, checks: Checks | None = None) -> None:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             what = "NaN" if np.isnan(values[i]) else "infinite"
-            raise NonFiniteError(f"{src}: {_row(i)}, column {name!r}: value is {what} ({int(bad.sum())} such row(s))")
+            raise NonFiniteError(f"{src}: {row_label(i)}, column {name!r}: value is {what} "
+                                 f"({int(bad.sum())} such row(s))")
     dt = np.diff(log.t)
     if (dt <= 0).any():
         i = int(np.flatnonzero(dt <= 0)[0])
         raise TimeOrderError(
-            f"{src}: time does not increase strictly at {_row(i + 1)}: t = {log.t[i + 1]:.6g} s after "
+            f"{src}: time does not increase strictly at {row_label(i + 1)}: t = {log.t[i + 1]:.6g} s after "
             f"t = {log.t[i]:.6g} s"
         )
     if n < checks.min_samples or log.duration < checks.min_duration:
@@ -222,7 +87,7 @@ def validate(log: FlightLog, checks: Checks | None = None) -> None:
     if (dt > checks.max_gap).any():
         i = int(np.argmax(dt > checks.max_gap))
         raise SampleGapError(
-            f"{src}: gap of {dt[i]:.4g} s in the samples between {_row(i)} and {_row(i + 1)} "
+            f"{src}: gap of {dt[i]:.4g} s in the samples between {row_label(i)} and {row_label(i + 1)} "
             f"(t = {log.t[i]:.6g} to {log.t[i + 1]:.6g} s), longer than the allowed {checks.max_gap:g} s"
         )
     if checks.degrees:
@@ -241,7 +106,7 @@ def _check_degrees(log: FlightLog, src: str) -> None:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise DegreesError(
-                f"{src}: {_row(i)}, column {name!r} = {a[i]:.6g} is outside [-{lim:.4g}, {lim:.4g}] rad: "
+                f"{src}: {row_label(i)}, column {name!r} = {a[i]:.6g} is outside [-{lim:.4g}, {lim:.4g}] rad: "
                 f"the angles look like degrees"
             )
     beta = log.cmd[:, 4]
@@ -249,7 +114,8 @@ def _check_degrees(log: FlightLog, src: str) -> None:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise DegreesError(
-            f"{src}: {_row(i)}, column 'beta' = {beta[i]:.6g} is outside [-pi/2, pi/2] rad: the tilt looks like degrees"
+            f"{src}: {row_label(i)}, column 'beta' = {beta[i]:.6g} is outside [-pi/2, pi/2] rad: the tilt looks "
+            f"like degrees"
         )
     _check_kinematics(log, src)
 
@@ -312,13 +178,13 @@ def _check_medium_column(log: FlightLog, src: str, margin: float = 0.15) -> None
     bad = ~np.isin(m, (0.0, 1.0, 2.0))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise MediumError(f"{src}: {_row(i)}, column 'medium' = {m[i]!r}: the medium cannot be derived "
+        raise MediumError(f"{src}: {row_label(i)}, column 'medium' = {m[i]!r}: the medium cannot be derived "
                           f"(expected 0 air, 1 transition, 2 water)")
     z = log.y[:, 2]
     wrong = ((m == 2) & (z < -margin)) | ((m == 0) & (z > margin))
     if wrong.any():
         i = int(np.flatnonzero(wrong)[0])
         raise MediumError(
-            f"{src}: {_row(i)}: column 'medium' says {MEDIUM_NAMES[int(m[i])]} at depth z = {z[i]:.3g} m: "
+            f"{src}: {row_label(i)}: column 'medium' says {MEDIUM_NAMES[int(m[i])]} at depth z = {z[i]:.3g} m: "
             f"the medium cannot be derived (it contradicts the depth by more than {margin} m)"
         )

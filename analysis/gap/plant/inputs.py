@@ -10,7 +10,8 @@ with ``sat`` the water torque limit ``|omega| <= sqrt(Q_max_water / K_1M)``. Wit
 held between samples (zero-order hold, as the controller sends them) the lags have the exact
 discrete solution computed here, so the plant's lag states at every sample follow from the
 commands and the candidate's time constants alone: the fitted lag is exactly the model's.
-With a lag off (``tau = 0``) the actual value is the (saturated) command.
+With a lag off (``tau = 0``) the actual value is the (saturated) command. :func:`sensed_speeds`
+is what a speed sensor (an ESC's rpm) reports of the motor states: clamped at the limit in water.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from scipy.signal import lfilter
 
 from model.dynamics import WATER
 
-__all__ = ["motor_speeds", "servo_tilt", "first_order_hold"]
+__all__ = ["motor_speeds", "servo_tilt", "first_order_hold", "sensed_speeds"]
 
 
 def first_order_hold(cmd: np.ndarray, h: np.ndarray, tau: np.ndarray, x0) -> np.ndarray:
@@ -118,6 +119,14 @@ def motor_speeds(cmd: np.ndarray, h: np.ndarray, medium: np.ndarray, P, z: np.nd
     if pos < len(cmd) - 1:
         out[pos:] = first_order_hold(sat[pos:], h[pos:], tau[pos:], out[pos])
     return out
+
+
+def sensed_speeds(om: np.ndarray, medium: np.ndarray, limit: float) -> np.ndarray:
+    """What a speed sensor sees: the motor state, clamped at the torque limit in water."""
+    if limit <= 0 or not math.isfinite(limit):
+        return om
+    wet = (np.asarray(medium) == WATER)[:, None]
+    return np.where(wet, np.clip(om, -limit, limit), om)
 
 
 def servo_tilt(beta_cmd: np.ndarray, h: np.ndarray, P) -> np.ndarray:
