@@ -1,4 +1,4 @@
-"""The statistics of the refusal checks (:mod:`.sanity`): kinematic relations and the vertical
+"""The statistics of the refusal checks (:mod:`.refusals`): kinematic relations and the vertical
 force balance of a log, and the common mistakes as corrections.
 
 Everything runs on a uniform grid at the log's median spacing (:func:`grid`: linear
@@ -8,7 +8,7 @@ matter.
 Kinematic relations (:func:`relations`), in the weak form: the measured rate ``d`` (the
 increments of ``x y z`` and of ``phi theta psi`` over each interval, divided by its length)
 against the kinematic one ``k`` (the trapezoid over the interval of ``R(phi, theta, psi) [u v w]``
-of (1) and ``T(phi, theta) [p q r]`` of (2), from :mod:`model.frames`), both averaged by the same
+of (1) and ``T(phi, theta) [p q r]`` of (2), :mod:`analysis.gap.plant.frames`), both averaged by the same
 Hann window of ``window_s`` (equal for a right log up to the trapezoid's error, however sharp the
 motion). Per relation:
 
@@ -28,62 +28,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 
-import casadi as ca
 import numpy as np
 from scipy.ndimage import convolve1d, maximum_filter1d
 from scipy.signal import savgol_filter
 
 from model.actuation import E_X, E_Y
-from model.compiled import compiled
-from model.frames import euler_rate_matrix, rot_zyx
 from model.parameters import Parameters
 
+from ..plant.frames import attitude_maps, kinematic_rates
+
 __all__ = ["POSITION", "ATTITUDE", "Relation", "Grid", "Mistake", "AS_LOGGED", "HYPOTHESES", "grid",
-           "attitude_maps", "kinematic_rates", "relation", "relations", "physics"]
+           "relation", "relations", "physics"]
 
 POSITION, ATTITUDE = ("x", "y", "z"), ("phi", "theta", "psi")
 _COL = {c: i for i, c in enumerate(POSITION + ATTITUDE + ("u", "v", "w", "p", "q", "r"))}
 #: Spacing (s) of the decimated grid of the relations (the signals are smoothed over 0.5 s).
 RELATION_DT = 0.02
-
-
-#: Samples per call of the compiled rotation maps (the last chunk is padded).
-CHUNK = 4096
-
-
-@lru_cache(maxsize=None)
-def _maps():
-    """``R`` of (1) and ``T`` of (2), from :mod:`model.frames` (one definition), mapped over
-    :data:`CHUNK` samples and compiled (:func:`model.compiled.compiled`)."""
-    e = ca.SX.sym("e", 3)
-    R, T = rot_zyx(e[0], e[1], e[2]), euler_rate_matrix(e[0], e[1])
-    f = ca.Function("gap_frames", [e], [ca.reshape(R.T, 9, 1), ca.reshape(T.T, 9, 1)])
-    return compiled(f.map(CHUNK, "serial"))
-
-
-def attitude_maps(eul: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``R(phi, theta, psi)`` and ``T(phi, theta)`` (each (N, 3, 3)) of ZYX Euler angles (N, 3)."""
-    n = len(eul)
-    R, T = np.empty((n, 3, 3)), np.empty((n, 3, 3))
-    f = _maps()
-    buf = np.zeros((CHUNK, 3))
-    for s in range(0, n, CHUNK):
-        e = min(n, s + CHUNK)
-        buf[: e - s] = eul[s:e]
-        r, t = f(buf.ravel())
-        R[s:e] = r.reshape(CHUNK, 3, 3)[: e - s]
-        T[s:e] = t.reshape(CHUNK, 3, 3)[: e - s]
-    return R, T
-
-
-def kinematic_rates(y: np.ndarray, v: np.ndarray | None = None, maps=None) -> tuple[np.ndarray, np.ndarray]:
-    """``R v`` (default ``v = [u v w]``) and ``T [p q r]`` (each (N, 3)) of the states ``y`` (N, 12);
-    ``maps`` are the :func:`attitude_maps` of ``y`` if known."""
-    R, T = attitude_maps(y[:, 3:6]) if maps is None else maps
-    v = y[:, 6:9] if v is None else v
-    return np.einsum("nij,nj->ni", R, v), np.einsum("nij,nj->ni", T, y[:, 9:12])
 
 
 @dataclass
@@ -171,7 +132,7 @@ def _corr(a: np.ndarray, b: np.ndarray) -> float:
 def relation(name: str, d: np.ndarray, k: np.ndarray, dt: float, strong: float, st,
              moving: np.ndarray | None = None) -> Relation:
     """The statistics of ``d`` against ``k`` (uniform grid of spacing ``dt``; ``st`` the
-    :class:`~.sanity.Refusals`): see the module docstring. The energy is averaged over the
+    :class:`~.refusals.Refusals`): see the module docstring. The energy is averaged over the
     samples ``moving`` (default all)."""
     L = int(round(st.max_lag_s / dt))
     n = len(d)

@@ -1,8 +1,8 @@
 """Refusals: logs that cannot be right, found before any fit.
 
-:func:`~.logs.validate` checks the format; the checks here test the physics that a log in the
+:func:`analysis.gap.log.validate.validate` checks the format; the checks here test the physics that a log in the
 frames of CONTRACTS obeys, with the nominal model's parameters, and :func:`refuse` raises a
-:class:`~.errors.RefusedLogError` (a ``ValueError``) whose one line names the likely mistake,
+:class:`~analysis.gap.errors.RefusedLogError` (a ``ValueError``) whose one line names the likely mistake,
 the evidence in numbers and the fix. The statistics are computed in :mod:`.consistency`.
 
 ``position_kinematics``, ``attitude_kinematics``
@@ -35,8 +35,8 @@ from dataclasses import dataclass, field
 from model.parameters import Parameters
 
 from .consistency import HYPOTHESES, Mistake, grid, physics, relations
-from .errors import FrameError, GravityError, KinematicsError, LogError
-from .flightlog import FlightLog
+from ..errors import FrameError, GravityError, KinematicsError, LogError
+from ..log.flightlog import FlightLog
 
 __all__ = ["CHECKS", "Refusals", "CheckResult", "check_log", "refuse", "parse_skip"]
 
@@ -287,7 +287,7 @@ def check_log(log: FlightLog, params: Parameters | None = None, settings: Refusa
     Parameters
     ----------
     log : FlightLog
-        A log that passed :func:`analysis.gap.logs.validate`.
+        A log that passed :func:`analysis.gap.log.validate.validate`.
     params : Parameters, optional
         The nominal model (default Table I): ``m``, ``g``, ``K_0T``, ``K_1T``, ``z_delta``.
     settings : Refusals, optional
@@ -336,7 +336,7 @@ def refuse(log: FlightLog, params: Parameters | None = None, settings: Refusals 
     Raises
     ------
     FrameError, KinematicsError, GravityError
-        Subclasses of :class:`~.errors.RefusedLogError` (a ``ValueError``): the problem, the
+        Subclasses of :class:`~analysis.gap.errors.RefusedLogError` (a ``ValueError``): the problem, the
         evidence in numbers, the likely fix, and how to skip the check; ``check`` and
         ``statistics`` are set on the exception.
     """
