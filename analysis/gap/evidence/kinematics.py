@@ -8,18 +8,18 @@ and attitude with what the logged body velocities imply (trapezoid rule),
     k_e = eta_k+1 - eta_k - h/2 (T_k omega_k + T_k+1 omega_k+1),   eta = (phi, theta, psi),
 
 with ``R`` of (1) and ``T`` of (2) from :mod:`model.frames` (through
-:func:`analysis.gap.consistency.kinematic_rates`). It holds whatever the vehicle and its model:
+:func:`analysis.gap.plant.frames.kinematic_rates`). It holds whatever the vehicle and its model:
 the residual is the noise of the logged positions and angles (differenced), plus the logged
 velocity noise integrated over one interval, plus a discretisation error of order ``h^3``. It
 needs no dynamics, so it says what the estimator's noise looks like without the risk of
-mistaking a model error for noise (:mod:`analysis.gap.noise`).
+mistaking a model error for noise (:mod:`analysis.gap.evidence.noise`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .consistency import kinematic_rates
+from ..plant.frames import kinematic_rates
 
 __all__ = ["kinematic_increments"]
 

@@ -18,7 +18,7 @@ Estimation, per axis, so that a model error never passes for noise: a kinematic 
 one time constant (one estimator), and are fitted jointly by non-negative least squares
 (reweighted relative errors) with ``tau`` profiled:
 
-1. **the kinematic residuals** (:func:`analysis.gap.kinematics.kinematic_increments`) need no
+1. **the kinematic residuals** (:func:`analysis.gap.evidence.kinematics.kinematic_increments`) need no
    dynamics: summed over ``K`` intervals they are ``n_k+K - n_k`` plus the velocity noise
    integrated over those ``K`` intervals, so their robust variance is the structure function
 
@@ -50,6 +50,7 @@ import numpy as np
 from scipy.optimize import nnls
 from scipy.signal import welch
 
+from ..log.flightlog import STATE_COLUMNS
 from .kinematics import kinematic_increments
 
 __all__ = [
@@ -146,8 +147,6 @@ class NoiseModel:
 
     def to_json(self) -> dict:
         """Per column: ``white``, ``coloured``, ``tau_s``."""
-        from .flightlog import STATE_COLUMNS
-
         tau = self.tau
         return {c: {"white": float(self.white[j]), "coloured": float(self.coloured[j]), "tau_s": float(tau[j])}
                 for j, c in enumerate(STATE_COLUMNS)}
@@ -366,8 +365,6 @@ def residual_correlation(acov_e: np.ndarray, kernel: np.ndarray) -> np.ndarray:
 def log_sigmas(extra: dict) -> dict:
     """State column -> the median over the log of the estimator's own standard deviation (its
     ``sigma_*`` column's finite, positive values), for the columns the log has."""
-    from .flightlog import STATE_COLUMNS
-
     out = {}
     for c in STATE_COLUMNS:
         values = extra.get(f"sigma_{c}")
@@ -386,8 +383,6 @@ def with_log_sigmas(model: NoiseModel, sigmas: dict) -> tuple[NoiseModel, list]:
     the white and coloured shares and the time constants kept from the data: an estimator
     reports how uncertain it is, not how its errors are correlated. Returns the model and the
     columns replaced."""
-    from .flightlog import STATE_COLUMNS
-
     white, coloured = model.white.copy(), model.coloured.copy()
     used = []
     targets = log_sigmas(sigmas)

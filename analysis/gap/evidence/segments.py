@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .residuals import Prepared
+from .prepare import Prepared
 
 __all__ = ["Segments", "make_segments"]
 

@@ -5,7 +5,7 @@ and a hysteresis band that is a simulator's device. Plausible laws (no band, a f
 off ``z_delta``, each propeller on its own depth, a short blend) disagree there, and where they
 do, a propeller spinning at air speed gets 640 times the thrust under one law and not under the
 other: the residual in that band measures the switching law, not the physics
-(:func:`analysis.gap.residuals.switching_ambiguous`).
+(:func:`analysis.gap.evidence.prepare.switching_ambiguous`).
 
 The band is left out of the diagnosis unless the flight says the model's law holds there:
 the increment errors of the band's intervals, summed over 50-ms chunks, are scored under every
@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .engine import Engine
-from .residuals import SWITCH_MARGIN, Prepared, predicted_increments, trusting_band
+from ..plant.engine import Engine
+from .prepare import SWITCH_MARGIN, Prepared
 
 __all__ = ["TRUST_MARGIN", "BAND_FACTOR", "SwitchingCheck", "check_switching"]
 
@@ -100,22 +100,22 @@ def check_switching(prep: Prepared, engine: Engine) -> tuple[Prepared, Switching
     valid_t, _ = prep.band_trusted
     rows = np.flatnonzero(valid_t & ~prep.valid)
     if len(rows) == 0:
-        return trusting_band(prep), SwitchingCheck(True, 0)
+        return prep.trusting_band(), SwitchingCheck(True, 0)
     length = max(1, int(round(CHUNK_S / float(np.median(prep.h)))))
     chunks = _chunks(rows, length)
     sig = np.maximum(np.sqrt(2.0) * prep.sigma[6:12], 1e-9)  # two samples' white noise
     chi2 = {}
     for name, over in _laws(prep.params).items():
-        pred = predicted_increments(prep, prep.params.replace(**over), engine, rows=rows)
+        pred = prep.increments(prep.params.replace(**over), engine, rows=rows)
         chi2[name] = float(_chunk_chi2(prep, pred, rows, chunks, sig).sum())
     best = min(chi2, key=chi2.get)
     # the same statistic where the medium is not in doubt: the median chunk of the trusted
     # intervals (a chi-square of 6 has its median at 5.35 of its mean 6)
     rest = np.flatnonzero(prep.valid)
     rest_chunks = [c for c in _chunks(rest, length) if len(c) == length]
-    pred = predicted_increments(prep, prep.params, engine, rows=rest)
+    pred = prep.increments(prep.params, engine, rows=rest)
     reference = float(np.median(_chunk_chi2(prep, pred, rest, rest_chunks, sig))) * 6.0 / 5.35
     per_chunk = chi2["model"] / len(chunks)
     trusted = chi2["model"] <= chi2[best] + TRUST_MARGIN and per_chunk <= BAND_FACTOR * reference
     check = SwitchingCheck(trusted, int(len(rows)), chi2, best, per_chunk, reference)
-    return (trusting_band(prep) if trusted else prep), check
+    return (prep.trusting_band() if trusted else prep), check

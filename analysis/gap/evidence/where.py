@@ -1,7 +1,7 @@
 """Where the gap lies: residual energy above the noise floor by DOF x medium x beta x speed.
 
 The energy of a sample is ``z^2 - 1`` with ``z = r / floor`` the residual in units of its
-noise floor (:mod:`analysis.gap.residuals`): zero on average where the model is right. It is
+noise floor (:mod:`analysis.gap.evidence.residuals`): zero on average where the model is right. It is
 summed in joint bins of degree of freedom (u v w p q r) x zone (air, transition = the surface
 zone, water) x commanded tilt beta x speed |(u, v, w)| (beta and speed are correlated in real
 flights, so they are binned together, never one after the other). A bin counts only if its
@@ -10,7 +10,7 @@ samples is, under noise alone, ``kappa`` times a chi-square of ``n / kappa`` deg
 freedom (mean ``n``, variance ``2 kappa n``; ``kappa`` the correlation length of ``z^2`` that
 the test function gives the noise, by DOF and medium, from the noise model estimated from the
 data, and widened by that model's own uncertainty:
-:meth:`analysis.gap.residuals.Residuals.kappa_eff`), and its tail probability is expressed as the Gaussian ``z`` of the same probability: a small
+:meth:`analysis.gap.evidence.residuals.Residuals.kappa_eff`), and its tail probability is expressed as the Gaussian ``z`` of the same probability: a small
 bin's skewed chi-square is not mistaken for a gap. The ``where`` list of CONTRACTS sums the
 significant bins by DOF and medium, as shares of the total.
 
@@ -28,10 +28,10 @@ from scipy.signal import welch
 from scipy.stats import chi2, norm
 
 from .noise import runs
-from .residuals import DOFS, Prepared, Residuals
+from .prepare import Prepared
+from .residuals import DOFS, Residuals
 
-__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "bin_key", "bin_cell",
-           "periodic_remainder", "PERIODIC_LEVEL", "PERIODIC_NARROW"]
+__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "bin_key", "run_spectrum"]
 
 ZONES = ("air", "transition", "water")
 BETA_EDGES = (-math.pi / 2 - 1e-6, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2 + 1e-6)
@@ -61,6 +61,10 @@ class WhereMap:
         Correlation length of ``z^2`` by zone and DOF.
     spectra : dict
         ``(dof, medium) -> {"f", "psd", "peak_hz", "peak_ratio"}``.
+    mask : ndarray (N - 1, 6) of bool
+        The significant bins, by interval and DOF.
+    bins : ndarray (N - 1,) of int
+        The joint bin of every interval (:func:`bin_key`; :meth:`cell` says its ranges).
     """
 
     cells: list
@@ -71,11 +75,19 @@ class WhereMap:
     kappa: np.ndarray
     spectra: dict = field(default_factory=dict)
     mask: np.ndarray | None = field(default=None, repr=False)
+    bins: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def significant(self) -> bool:
         """True if any bin is significantly above the noise floor."""
         return self.max_z > Z_CELL
+
+    @staticmethod
+    def cell(k: int) -> dict:
+        """The zone, tilt and speed ranges of joint bin ``k`` (:func:`bin_key`)."""
+        zn, b, s = k // 16, (k // 4) % 4, k % 4
+        return {"medium": ZONES[zn], "beta": [BETA_EDGES[b], BETA_EDGES[b + 1]],
+                "speed": [SPEED_EDGES[s], SPEED_EDGES[s + 1]]}
 
 
 def _significance(excess: float, n: int, kappa: float) -> float:
@@ -95,17 +107,10 @@ def _bin(values, edges):
 
 def bin_key(prep: Prepared, rows: np.ndarray) -> np.ndarray:
     """The joint bin (zone x commanded tilt x speed, 0..47) of each interval in ``rows``:
-    ``(zone * 4 + beta bin) * 4 + speed bin``."""
+    ``(zone * 4 + beta bin) * 4 + speed bin`` (:meth:`WhereMap.cell` gives its ranges)."""
     bb = _bin(prep.cmd[rows, 4], BETA_EDGES)
     sb = _bin(np.linalg.norm(prep.y_smooth[rows, 6:9], axis=1), SPEED_EDGES)
     return (prep.zone[rows] * 4 + bb) * 4 + sb
-
-
-def bin_cell(k: int) -> dict:
-    """The zone, tilt and speed ranges of joint bin ``k`` (:func:`bin_key`)."""
-    zn, b, s = k // 16, (k // 4) % 4, k % 4
-    return {"medium": ZONES[zn], "beta": [BETA_EDGES[b], BETA_EDGES[b + 1]],
-            "speed": [SPEED_EDGES[s], SPEED_EDGES[s + 1]]}
 
 
 def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) -> WhereMap:
@@ -126,7 +131,7 @@ def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) ->
             zn = k // 16
             zscore = _significance(ex[k], n[k], float(res.kappa_eff(zn, d, n[k])))
             max_z = max(max_z, zscore)
-            cells.append({"dof": dof, **bin_cell(k), "n": int(n[k]), "excess": float(ex[k]), "z": float(zscore)})
+            cells.append({"dof": dof, **WhereMap.cell(k), "n": int(n[k]), "excess": float(ex[k]), "z": float(zscore)})
             if zscore > Z_CELL:
                 energy[d, zn] += ex[k]
                 sig[k] = True
@@ -139,12 +144,13 @@ def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) ->
                 if energy[d, zn] > 0:
                     where.append({"dof": dof, "medium": ZONES[zn], "share": float(energy[d, zn] / total)})
         where.sort(key=lambda e: -e["share"])
-    wm = WhereMap(cells, where, energy, total, float(max_z), kappa, mask=mask)
+    wm = WhereMap(cells, where, energy, total, float(max_z), kappa, mask=mask,
+                  bins=bin_key(prep, np.arange(prep.n - 1)))
     wm.spectra = _spectra(prep, res, wm)
     return wm
 
 
-def _run_spectrum(x: np.ndarray, mask: np.ndarray, dt: float, min_run: float, max_segment: int):
+def run_spectrum(x: np.ndarray, mask: np.ndarray, dt: float, min_run: float, max_segment: int):
     """Welch spectrum of ``x`` over the runs of ``mask`` of at least ``min_run`` seconds,
     averaged with the runs' lengths as weights; ``(f, psd)``, or None without such a run."""
     long_runs = [(a, b) for a, b in runs(mask) if (b - a) * dt >= min_run]
@@ -164,7 +170,7 @@ def _spectra(prep: Prepared, res: Residuals, wm: WhereMap, min_run: float = 4.0)
     dt = float(np.median(prep.h))
     for entry in wm.where[:4]:
         d, zn = DOFS.index(entry["dof"]), ZONES.index(entry["medium"])
-        spec = _run_spectrum(res.r[:, d], res.usable & (prep.zone[:-1] == zn), dt, min_run, 1024)
+        spec = run_spectrum(res.r[:, d], res.usable & (prep.zone[:-1] == zn), dt, min_run, 1024)
         if spec is None:
             continue
         f, psd = spec
@@ -174,40 +180,4 @@ def _spectra(prep: Prepared, res: Residuals, wm: WhereMap, min_run: float = 4.0)
         i = int(np.flatnonzero(band)[np.argmax(psd[band])])
         ratio = float(psd[i] / max(np.median(psd[band]), 1e-300))
         out[(entry["dof"], entry["medium"])] = {"f": f, "psd": psd, "peak_hz": float(f[i]), "peak_ratio": ratio}
-    return out
-
-
-#: A remainder whose spectrum, against the noise's own, peaks in 0.1-5 Hz above PERIODIC_LEVEL
-#: and PERIODIC_NARROW times its neighbours (2-6 bins away) is periodic forcing left unexplained.
-PERIODIC_LEVEL, PERIODIC_NARROW = 10.0, 5.0
-
-
-def periodic_remainder(prep: Prepared, res: Residuals, z: np.ndarray, pairs, min_run: float = 4.0) -> list:
-    """Narrow spectral peaks of a residual ``z`` (in floor units) above the noise's own
-    spectrum (from its correlation, :attr:`Residuals.corr`), for the ``(dof, zone)`` pairs
-    given: ``[{"dof", "medium", "peak_hz", "level", "local"}]`` of those that pass
-    :data:`PERIODIC_LEVEL` and :data:`PERIODIC_NARROW`."""
-    dt = float(np.median(prep.h))
-    out = []
-    for dof, zone in pairs:
-        d, zn = DOFS.index(dof), ZONES.index(zone)
-        spec = _run_spectrum(z[:, d], res.usable & (prep.zone[:-1] == zn), dt, min_run, 512)
-        if spec is None:
-            continue
-        f, psd = spec
-        corr = res.corr[min(zn, 2), d]
-        lags = np.arange(len(corr)) - len(corr) // 2
-        expected = 2 * dt * np.real(np.exp(-2j * np.pi * np.outer(f, lags) * dt) @ corr)
-        band = (f > 0.1) & (f < 5.0) & (expected > 1e-3 * expected.max())
-        if band.sum() < 5:
-            continue
-        ratio = psd[band] / expected[band]
-        i = int(np.argmax(ratio))
-        # narrow: against its neighbours a few bins away (a drift's red spectrum is not), and
-        # not at the band's low edge
-        near = np.r_[ratio[max(i - 6, 0):max(i - 1, 0)], ratio[i + 2:i + 7]]
-        local = float(np.median(near)) if len(near) else math.inf
-        if i >= 2 and ratio[i] > PERIODIC_LEVEL and ratio[i] > PERIODIC_NARROW * local:
-            out.append({"dof": dof, "medium": zone, "peak_hz": float(f[band][i]), "level": float(ratio[i]),
-                        "local": local})
     return out
