@@ -1,6 +1,6 @@
 """Which effect: greedy selection of candidates on held-out segments, and the verdict.
 
-Every candidate of the library is fitted alone (:func:`analysis.gap.fitting.fit_candidate`).
+Every candidate of the library is fitted alone (:func:`analysis.gap.causes.fitting.fit_candidate`).
 The best one on held-out data is accepted as the first cause if it passes every test below;
 then each remaining candidate is refitted jointly with the causes accepted so far and the one
 adding most is accepted if it passes too; and so on (at most ``MAX_CAUSES``).
@@ -12,13 +12,13 @@ A candidate (or an addition) is accepted only if, on held-out whole segments,
    parameter beyond three: a flexible term finds something in any remainder);
 2. its change ``d`` of the prediction matches the held-out residual beyond noise: the
    matched-filter statistic ``sum rho0 . d / sqrt(d' C d) >= Z_GAIN``, with ``C`` the noise's
-   correlation through the test function (:attr:`analysis.gap.residuals.Residuals.corr`);
+   correlation through the test function (:attr:`analysis.gap.evidence.residuals.Residuals.corr`);
 3. no fold whose excess is significant gets significantly worse (``Z_FOLD_WORSE``): a
    look-alike that fits some segments and fails others is refused;
 4. on the extrapolation hold-out (the fastest segments, never trained on), where it carries
    excess, it does not do worse than the nominal model;
 5. (a further cause) its fitted parameters lie within their plausible ranges
-   (:data:`analysis.gap.library.PLAUSIBLE`): a second term pushed out of physics is absorbing
+   (:data:`analysis.gap.causes.library.PLAUSIBLE`): a second term pushed out of physics is absorbing
    the first one's misfit.
 
 Where no candidate passes alone, pairs of the best are tried together (:func:`_pair`).
@@ -30,7 +30,7 @@ Verdict (thresholds in :data:`THRESHOLDS`):
   not named);
 * ``explained``: the causes remove at least ``EXPLAINED_SHARE`` of the held-out excess, the
   black box finds less than ``REMAINDER_CEILING`` of it explainable in what they leave, and
-  (checked by :func:`analysis.gap.diagnose.diagnose` after the re-simulation) the simulation
+  (checked by :func:`analysis.gap.causes.judgement.judge` after the re-simulation) the simulation
   gap on held-out windows shrinks by at least ``EXPLAINED_SHRINK``;
 * ``partly_explained``: otherwise (causes found, a remainder left).
 """
@@ -47,7 +47,6 @@ from model.effects import EFFECT_PARAMS
 from .ceiling import Ceiling, ceiling
 from .fitting import CandidateResult, FitContext, fit_candidate
 from .library import LIBRARY, combine, implausible, plausible_ranges
-from .where import WhereMap
 
 __all__ = ["THRESHOLDS", "CAUSE_SHRINK", "Attribution", "attribute"]
 
@@ -60,7 +59,7 @@ EXPLAINED_SHARE = 0.8
 REMAINDER_CEILING = 0.1
 EXPLAINED_SHRINK = 0.5
 #: Least share of the held-out simulation gap a cause must remove (of what the causes before it
-#: leave) to be named (checked by :func:`analysis.gap.diagnose.diagnose`).
+#: leave) to be named (checked by :func:`analysis.gap.causes.naming.name_causes`).
 CAUSE_SHRINK = 0.2
 MAX_CAUSES = 3
 #: Candidates tried as an addition to the causes, best single fits first.
@@ -90,7 +89,10 @@ class Test:
 
 @dataclass
 class Attribution:
-    """Candidates, the causes accepted, the joint model and the verdict.
+    """Candidates, the causes accepted, the joint model and the verdict: the stage object of the
+    causes, what the output reads. :func:`attribute` fits and selects; the later steps of the
+    stage (:func:`~.timing.check_delay`, :func:`~.naming.name_causes`,
+    :func:`~.judgement.judge`, :func:`~.measured.fit_measured`) fill in the rest.
 
     Attributes
     ----------
@@ -115,6 +117,20 @@ class Attribution:
     shrinks : dict
         Cause -> share of the held-out simulation gap it removed (of what the causes before it
         left), filled by the re-simulation.
+    delay : DelayFit or None
+        The pure command delay fitted where a lag was accepted (:func:`~.timing.check_delay`).
+    shrink : ShrinkResult or None
+        The held-out windows re-simulated with the causes kept (:func:`~.naming.name_causes`):
+        CONTRACTS' ``gap`` is ``shrink.gap()``.
+    implausible : list of dict
+        Fitted values at or beyond the edge of a plausible range (:func:`~.judgement.judge`).
+    lookalikes : list of dict
+        Candidates that explain as much as a cause (:func:`~.lookalikes.lookalikes`).
+    measured : dict
+        Lags fitted command to measurement, where the log has measured signals
+        (:func:`~.measured.fit_measured`).
+    evidence : Evidence
+        The evidence the causes were found in (for :meth:`residual_after`).
     """
 
     singles: list
@@ -128,11 +144,36 @@ class Attribution:
     notes: list = field(default_factory=list)
     stages: list = field(default_factory=list)
     shrinks: dict = field(default_factory=dict)
+    delay: object = None
+    shrink: object = None
+    implausible: list = field(default_factory=list)
+    lookalikes: list = field(default_factory=list)
+    measured: dict = field(default_factory=dict)
+    evidence: object = field(default=None, repr=False)
+
+    @property
+    def cause(self) -> str | None:
+        """The effect that explains most of the gap (the first cause), or None."""
+        return self.causes[0] if self.causes else None
+
+    def fitted_parameters(self) -> dict:
+        """Parameter values of the causes (all-training joint fit): switch them on by name."""
+        j = self.joint
+        return {} if j is None else {k: float(v) for k, v in j.params.items()}
 
     @property
     def explained(self) -> float:
         """Held-out share explained by the causes (0 without any)."""
         return self.joint.held_out_explained if self.joint is not None else 0.0
+
+    def residual_after(self) -> np.ndarray | None:
+        """The residual accelerations (N - 1, 6) the causes leave, their all-training joint fit
+        against the log (None without a cause)."""
+        if self.joint is None:
+            return None
+        ev = self.evidence
+        inc = ev.increments(ev.params.replace(**self.joint.params))
+        return ev.res.r - ev.smooth(inc - ev.res.pred)
 
     def added(self, k: int) -> tuple:
         """The effects stage ``k`` added to the causes (one, or two accepted together)."""
@@ -207,13 +248,15 @@ def _test(ctx: FitContext, res: CandidateResult, base: CandidateResult | None, n
     return Test(res.name, share, z_gain, worst, ex, reason == "", reason or "accepted")
 
 
-def attribute(ctx: FitContext, where: WhereMap, with_ceiling: bool = True) -> Attribution:
-    """Fit every candidate, select the causes, and give the verdict (module docstring)."""
+def attribute(ctx: FitContext, with_ceiling: bool = True) -> Attribution:
+    """Fit every candidate, select the causes, and give the verdict (module docstring); where
+    the gap lies is the residual map of the evidence (``ctx.evidence.where``)."""
+    where = ctx.evidence.where
     singles = [fit_candidate(ctx, cand) for cand in LIBRARY.values()]
     singles.sort(key=lambda r: -r.held_out_explained)
     ceil = ceiling(ctx) if with_ceiling and where.significant else None
     if not where.significant:
-        return Attribution(singles, [], None, "no_gap", ceil)
+        return Attribution(singles, [], None, "no_gap", ceil, evidence=ctx.evidence)
     tests = []
     joint = None
     causes: list[str] = []
@@ -230,7 +273,7 @@ def attribute(ctx: FitContext, where: WhereMap, with_ceiling: bool = True) -> At
     if joint is None:
         joint = _pair(ctx, singles, tests)
         if joint is None:
-            return Attribution(singles, [], None, "unexplained", ceil, None, tests)
+            return Attribution(singles, [], None, "unexplained", ceil, None, tests, evidence=ctx.evidence)
         causes, stages = list(joint.candidate.effects), [joint]
     while len(causes) < MAX_CAUSES:
         trials = []
@@ -272,7 +315,8 @@ def attribute(ctx: FitContext, where: WhereMap, with_ceiling: bool = True) -> At
         verdict = "partly_explained"
         notes = [f"the causes explain {joint.held_out_explained:.0%} of the held-out excess "
                  f"(explained needs {EXPLAINED_SHARE:.0%})"]
-    return Attribution(singles, causes, joint, verdict, ceil, remainder, tests, importance, notes, stages)
+    return Attribution(singles, causes, joint, verdict, ceil, remainder, tests, importance, notes, stages,
+                       evidence=ctx.evidence)
 
 
 def _pair(ctx: FitContext, singles: list, tests: list) -> CandidateResult | None:

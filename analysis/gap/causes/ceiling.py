@@ -17,9 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..evidence.prepare import Prepared
+from ..evidence.residuals import DOFS
+from ..plant.inputs import first_order_hold
 from .fitting import FitContext
-from .inputs import first_order_hold
-from .residuals import DOFS, Prepared
 
 __all__ = ["features", "Ceiling", "ceiling"]
 

@@ -1,7 +1,7 @@
 """Fit the candidates on training segments and score them on held-out whole segments.
 
 The data are the nominal model's weak-form residuals in units of their noise floor,
-``rho0 = r / floor`` (:mod:`analysis.gap.residuals`). A candidate with parameters ``theta``
+``rho0 = r / floor`` (:mod:`analysis.gap.evidence.residuals`). A candidate with parameters ``theta``
 predicts a change ``d(theta)`` of the model's increments (the plant with the candidate's
 values against the nominal plant, through the same weak form), and leaves the residual
 ``rho(theta) = rho0 - S d(theta) / floor``. Its chi-square ``sum rho^2`` is linearised in
@@ -28,10 +28,8 @@ from scipy.optimize import lsq_linear
 
 from model.parameters import NAMES, Parameters
 
-from .engine import Engine
+from ..evidence.evidence import Evidence
 from .library import Candidate, Point
-from .residuals import Prepared, Residuals, predicted_increments
-from .segments import Segments
 
 __all__ = ["FitContext", "CandidateResult", "fit_candidate", "Table"]
 
@@ -63,16 +61,17 @@ class FitContext:
 
     Parameters
     ----------
-    prep : Prepared
-    res : Residuals
-        The nominal model's residuals.
-    seg : Segments
-    engine : Engine
+    evidence : Evidence
+        The prepared evidence: its samples, the nominal model's residuals, the segments.
+    significant : ndarray (N - 1, 6) of bool, optional
+        The intervals and DOFs whose excess counts in the explained shares: the residual map's
+        significant bins (``evidence.where.mask``, as the diagnosis passes it); default all.
     """
 
-    def __init__(self, prep: Prepared, res: Residuals, seg: Segments, engine: Engine,
-                 significant: np.ndarray | None = None):
-        self.prep, self.res, self.seg, self.engine = prep, res, seg, engine
+    def __init__(self, evidence: Evidence, significant: np.ndarray | None = None):
+        prep, res, seg = evidence.prep, evidence.res, evidence.seg
+        self.evidence = evidence
+        self.prep, self.res, self.seg, self.engine = prep, res, seg, evidence.engine
         self.rows = seg.eval_rows()
         pos = -np.ones(prep.n - 1, dtype=int)
         pos[self.rows] = np.arange(len(self.rows))
@@ -122,9 +121,9 @@ class FitContext:
     def change(self, P: Parameters, columns=None):
         """Smoothed change of the increments (and Jacobian) of plant ``P`` against nominal."""
         if columns:
-            inc, J = predicted_increments(self.prep, P, self.engine, columns, rows=self.rows)
+            inc, J = self.evidence.increments(P, rows=self.rows, columns=columns)
             return self.smooth(inc - self.pred0), self.smooth(J)
-        inc = predicted_increments(self.prep, P, self.engine, rows=self.rows)
+        inc = self.evidence.increments(P, rows=self.rows)
         return self.smooth(inc - self.pred0), None
 
     def table(self, cand: Candidate, point: Point, theta: dict) -> Table:
@@ -148,7 +147,7 @@ class FitContext:
     def null_variance(self, seg: int, d: np.ndarray) -> float:
         """Variance under pure noise of ``sum rho0 . d`` for a fixed change ``d`` (rows x 6)
         of segment ``seg``'s normalised residual: ``d' C d`` with the noise's correlation
-        (:attr:`analysis.gap.residuals.Residuals.corr`, the segment's medium)."""
+        (:attr:`analysis.gap.evidence.residuals.Residuals.corr`, the segment's medium)."""
         corr = self.res.corr[self.medium[seg]]
         L = corr.shape[1] // 2  # the centre of the correlation (lags -L..L)
         total = 0.0

@@ -15,15 +15,13 @@ better one but reports the other beside it, with where their predictions part:
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 
+from ..evidence.evidence import Evidence
+from ..evidence.residuals import DOFS
 from .attribution import Attribution
-from .engine import Engine
-from .residuals import DOFS, Prepared, Residuals, model_change, predicted_increments, smooth
-from .where import bin_cell, bin_key
 
 __all__ = ["MARGIN", "TILTS", "HINTS", "lookalikes"]
 
@@ -54,33 +52,33 @@ HINTS = {
 }
 
 
-def _where_they_differ(prep: Prepared, diff: np.ndarray) -> dict:
+def _where_they_differ(ev: Evidence, diff: np.ndarray) -> dict:
     rows = np.flatnonzero(np.any(diff != 0, axis=1))
     if len(rows) == 0:
         return {}
-    key = bin_key(prep, rows)
+    key = ev.where.bins[rows]
     energy = np.stack([np.bincount(key, weights=diff[rows, d] ** 2, minlength=48) for d in range(6)])
     d, k = np.unravel_index(int(np.argmax(energy)), energy.shape)
     n = max(int(np.sum(key == k)), 1)
-    return {"dof": DOFS[d], **bin_cell(int(k)), "z_rms": float(math.sqrt(energy[d, k] / n)), "samples": n}
+    return {"dof": DOFS[d], **ev.where.cell(int(k)), "z_rms": float(math.sqrt(energy[d, k] / n)), "samples": n}
 
 
-def _at_tilts(prep: Prepared, res: Residuals, engine: Engine, a: dict, b: dict):
+def _at_tilts(ev: Evidence, a: dict, b: dict):
     """RMS difference (floor units) of the two terms with the tilt set to each of TILTS."""
+    prep, res = ev.prep, ev.res
     wet = res.usable & (prep.medium[:-1] > 0)
     out = []
     for beta in TILTS:
         cmd = prep.cmd.copy()
         cmd[:, 4] = beta
-        p2 = dataclasses.replace(prep, cmd=cmd)
-        ia = predicted_increments(p2, prep.params.replace(**a), engine)
-        ib = predicted_increments(p2, prep.params.replace(**b), engine)
-        d = smooth(p2, ia - ib) / res.floor
+        ia = ev.increments(prep.params.replace(**a), commands=cmd)
+        ib = ev.increments(prep.params.replace(**b), commands=cmd)
+        d = ev.smooth(ia - ib) / res.floor
         out.append(float(np.sqrt(np.mean(d[wet] ** 2))) if wet.any() else 0.0)
     return out
 
 
-def lookalikes(prep: Prepared, res: Residuals, att: Attribution, engine: Engine, margin: float = MARGIN) -> list:
+def lookalikes(ev: Evidence, att: Attribution, margin: float = MARGIN) -> list:
     """Look-alikes of every cause (module docstring): ``[{"name", "of", "held_out_explained",
     "cause_held_out_explained", "differ_most", "tilts", "best_tilt", "advice"}]``."""
     by_name = {r.name: r for r in att.singles}
@@ -96,14 +94,14 @@ def lookalikes(prep: Prepared, res: Residuals, att: Attribution, engine: Engine,
             if r.held_out_explained < max(c.held_out_explained - margin, 0.25):
                 continue
             if dc is None:
-                dc = model_change(prep, res, engine, c.params)
-            diff = dc - model_change(prep, res, engine, r.params)
-            flown = float(np.sqrt(np.mean(diff[res.usable] ** 2)))
-            tilts = _at_tilts(prep, res, engine, c.params, r.params)
+                dc = ev.change(c.params)
+            diff = dc - ev.change(r.params)
+            flown = float(np.sqrt(np.mean(diff[ev.res.usable] ** 2)))
+            tilts = _at_tilts(ev, c.params, r.params)
             i = int(np.argmax(tilts))
             entry = {"name": r.name, "of": cause, "held_out_explained": float(r.held_out_explained),
                      "cause_held_out_explained": float(c.held_out_explained),
-                     "differ_most": _where_they_differ(prep, diff), "flown_z_rms": flown,
+                     "differ_most": _where_they_differ(ev, diff), "flown_z_rms": flown,
                      "tilts": [{"beta": float(b), "z_rms": float(z)} for b, z in zip(TILTS, tilts)],
                      "best_tilt": float(TILTS[i]) if tilts[i] > 2 * flown else None}
             advice = HINTS.get(frozenset({cause, r.name}))

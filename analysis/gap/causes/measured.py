@@ -17,21 +17,13 @@ import numpy as np
 
 from model.dynamics import WATER
 
-from .inputs import motor_speeds, servo_tilt
+from ..evidence.prepare import Prepared
+from ..plant.inputs import motor_speeds, sensed_speeds, servo_tilt
 from .library import LIMIT_GRID, TAU_GRID, _polish
-from .residuals import Prepared
 
 __all__ = ["MOTOR_COLUMNS", "fit_measured"]
 
 MOTOR_COLUMNS = ("omega_meas1", "omega_meas2", "omega_meas3", "omega_meas4")
-
-
-def _effective(om: np.ndarray, medium: np.ndarray, limit: float) -> np.ndarray:
-    """What a speed sensor sees: the motor state, clamped at the torque limit in water."""
-    if limit <= 0 or not math.isfinite(limit):
-        return om
-    wet = (np.asarray(medium) == WATER)[:, None]
-    return np.where(wet, np.clip(om, -limit, limit), om)
 
 
 def _motors(prep: Prepared, meas: np.ndarray) -> dict:
@@ -42,7 +34,7 @@ def _motors(prep: Prepared, meas: np.ndarray) -> dict:
 
     def sse(ta, tw, lim, mask):
         P = P0.replace(tau_m_air=ta, tau_m_water=tw, Q_max_water=k1m * lim**2)
-        om = _effective(motor_speeds(prep.cmd[:, :4], prep.h, prep.medium, P, prep.y_smooth[:, 2]), prep.medium, lim)
+        om = sensed_speeds(motor_speeds(prep.cmd[:, :4], prep.h, prep.medium, P, prep.y_smooth[:, 2]), prep.medium, lim)
         return float(((om - meas)[mask] ** 2).sum())
 
     def scan(key, values, mask):

@@ -2,7 +2,7 @@
 
 Multiple shooting on held-out data: each window of ``window`` seconds starts from the logged
 (smoothed) state, with the lag states of the model under test taken from its filtered
-commands (:mod:`analysis.gap.inputs`), and is simulated open loop with the logged commands
+commands (:mod:`analysis.gap.plant.inputs`), and is simulated open loop with the logged commands
 (:class:`analysis.mission.simulate.Simulator`: RK4, the medium switched at the located depth
 crossing). The simulation error is the RMS over the window of the velocity error of the hub
 of a rotor, ``sqrt(|dv|^2 + l^2 |domega|^2)`` (m/s, ``l`` the half wheelbase): one SI number
@@ -27,9 +27,11 @@ import numpy as np
 from analysis.mission.simulate import Simulator
 from model.parameters import Parameters
 
-from .engine import plant_states
-from .residuals import DOFS, Prepared, actual_inputs, commands_of, medium_for
-from .segments import Segments
+from ..evidence.prepare import Prepared
+from ..evidence.residuals import DOFS
+from ..evidence.segments import Segments
+from ..evidence.where import ZONES
+from ..plant.engine import plant_states
 
 __all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "shrink", "ILL_FACTOR"]
 
@@ -110,10 +112,21 @@ class ShrinkResult:
         b = self.gap_before
         return float(1.0 - self.gap_after / b) if b > 0 else 0.0
 
+    def gap(self) -> dict:
+        """CONTRACTS' ``gap``: the simulation error above the noise floor, before and after
+        (``shrink = 1 - after / before``), with the raw errors, the floor and the windows."""
+        fl = self.gap_floor
+        before = math.sqrt(max(self.gap_before**2 - fl**2, 0.0))
+        after = math.sqrt(max(self.gap_after**2 - fl**2, 0.0))
+        shr = 1.0 - after / before if before > 0 else 0.0
+        return {"before": before, "after": after, "shrink": shr, "raw_before": self.gap_before,
+                "raw_after": self.gap_after, "floor": fl, "unit": "m/s (rotor hub velocity, RMS)",
+                "window_s": self.window_s,
+                "windows": int(self.focus.sum()) if self.focus is not None else len(self.windows),
+                "windows_ill_conditioned": self.dropped, "all_windows": self.overall()}
+
     def table(self) -> list[dict]:
         """Per DOF and zone: ``dof, medium, before, after, shrink`` (RMS, SI units)."""
-        from .where import ZONES
-
         zones = np.array([w.zone for w in self.windows])
         out = []
         for zn in range(3):
@@ -157,13 +170,13 @@ def windows_of(prep: Prepared, seg: Segments, window: float = 1.5, max_windows: 
 def simulate_window(prep: Prepared, sim: Simulator, P: Parameters, win: Window, inputs=None,
                     perturb: np.ndarray | None = None) -> np.ndarray:
     """Body velocities (n, 6) simulated open loop over a window (after each interval)."""
-    omega, beta, cmd = inputs if inputs is not None else (*actual_inputs(prep, P), commands_of(prep, P))
+    omega, beta, cmd = inputs if inputs is not None else (*prep.actual_inputs(P), prep.commands_of(P))
     k0 = win.start
     y0 = prep.y_smooth[k0].copy()
     if perturb is not None:
         y0 = y0 + perturb
     x = plant_states(y0[None, :], omega[k0][None, :], np.array([beta[k0]]))[0]
-    medium = int(medium_for(prep, P)[k0])
+    medium = int(prep.medium_for(P)[k0])
     out = np.empty((win.n, 6))
     u = np.zeros(11)
     for j in range(win.n):
@@ -206,7 +219,7 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
         measured on the windows that hold ``focus_share`` of the significant excess, largest
         first: where the gap lies (all windows if there is none).
     noise : NoiseModel, optional
-        The logged states' noise (:mod:`analysis.gap.noise`); default: white, of
+        The logged states' noise (:mod:`analysis.gap.evidence.noise`); default: white, of
         ``prep.sigma``.
     base_by_fold, base_all : optional
         The model "before" (as ``fitted_by_fold``, ``fitted_all``); default the nominal one:
@@ -221,7 +234,7 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
         key = tuple(P.vector())
         if key not in sims:
             sims[key] = Simulator(P, "plant_rhs")
-            inputs[key] = (*actual_inputs(prep, P), commands_of(prep, P))
+            inputs[key] = (*prep.actual_inputs(P), prep.commands_of(P))
         return sims[key], inputs[key]
 
     rng = np.random.default_rng(seed)

@@ -7,23 +7,24 @@ told apart by their shape: a lag filters (it also damps the fast commands), a de
 shifts.
 
 :func:`fit_delay` fits a pure delay of every command, ``u(t - delta)``, with the nominal model,
-scored like a candidate on the same held-out segments (:mod:`analysis.gap.fitting`). The
+scored like a candidate on the same held-out segments (:mod:`analysis.gap.causes.fitting`). The
 diagnosis does not name ``motor_lag`` or ``servo_lag`` where a delay explains as much and the
 other actuators' commands do not plainly act on time (a log that is late is late for every
 command; a slow motor leaves the servo on time, :func:`on_time`): it cannot say which, and says
-so (:func:`analysis.gap.diagnose.diagnose`).
+so (:func:`check_delay`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
+from .attribution import Attribution
 from .fitting import FitContext
-from .residuals import predicted_increments
 
-__all__ = ["DELAY_GRID", "LAG_EFFECTS", "ON_TIME", "DelayFit", "fit_delay", "on_time", "delay_commands"]
+__all__ = ["DELAY_GRID", "LAG_EFFECTS", "ON_TIME", "DELAY_MARGIN", "DelayFit", "fit_delay", "on_time",
+           "delay_commands", "check_delay"]
 
 #: Delays tried (s).
 DELAY_GRID = tuple(np.arange(0.005, 0.1001, 0.005))
@@ -33,6 +34,9 @@ LAG_EFFECTS = {"motor_lag": slice(4, 5), "servo_lag": slice(0, 4)}
 #: Chi-square by which delaying the other actuators' commands must worsen the fit for them to
 #: act on time.
 ON_TIME = 25.0
+#: A lag cause is not named where a pure command delay explains at least its held-out share
+#: less DELAY_MARGIN.
+DELAY_MARGIN = 0.05
 
 
 @dataclass
@@ -46,7 +50,7 @@ class DelayFit:
     fold_delay : list of float
     held_out_explained : float
         Share of the held-out excess chi-square removed (as
-        :attr:`analysis.gap.fitting.CandidateResult.held_out_explained`).
+        :attr:`analysis.gap.causes.fitting.CandidateResult.held_out_explained`).
     others_on_time : float or None
         :func:`on_time` of the actuators other than the lag's, at ``delay``.
     """
@@ -73,8 +77,8 @@ def delay_commands(t: np.ndarray, cmd: np.ndarray, delay: float, columns=slice(N
 
 def _chi2_by_segment(ctx: FitContext, delay: float, columns) -> np.ndarray:
     prep = ctx.prep
-    shifted = replace(prep, cmd=delay_commands(prep.t, prep.cmd, float(delay), columns), media={})
-    inc = predicted_increments(shifted, prep.params, ctx.engine, rows=ctx.rows)
+    inc = ctx.evidence.increments(prep.params, rows=ctx.rows,
+                                  commands=delay_commands(prep.t, prep.cmd, float(delay), columns))
     change = ctx.smooth(inc - ctx.pred0)
     return np.array([float(((ctx.rho0[s] - change[ctx.idx[s]] * ctx.invf[s]) ** 2).sum())
                      for s in range(len(ctx.seg))])
@@ -108,3 +112,27 @@ def on_time(ctx: FitContext, delay: float, columns) -> float:
     the commands are delayed by ``delay``: large where those commands plainly act on time, so
     that the log is not late as a whole (a lag of the other actuators, not of the log)."""
     return float(_chi2_by_segment(ctx, delay, columns).sum() - ctx.chi0.sum())
+
+
+def check_delay(ctx: FitContext, att: Attribution) -> DelayFit | None:
+    """A motor or servo lag among the causes is not named where a pure delay of the commands
+    explains at least its held-out share less :data:`DELAY_MARGIN` and the other actuators'
+    commands do not plainly act on time (:func:`on_time`): the log cannot tell a lag on the
+    vehicle from states logged late. Returns the delay fit (None if no lag was accepted)."""
+    lags = [(k, name) for k in range(len(att.stages)) for name in att.added(k) if name in LAG_EFFECTS]
+    if not lags:
+        return None
+    fit = fit_delay(ctx)
+    k, name = lags[0]
+    stage = att.stages[k]
+    share = (next(r.held_out_explained for r in att.singles if r.name == name) if len(att.added(k)) == 1
+             else stage.held_out_explained)
+    worse = on_time(ctx, fit.delay, LAG_EFFECTS[name])
+    fit.others_on_time = worse
+    if fit.held_out_explained >= share - DELAY_MARGIN and worse < ON_TIME:
+        att.keep_first(k, f"a pure delay of the commands by {fit.delay * 1e3:.0f} ms explains "
+                          f"{fit.held_out_explained:.0%} of the held-out excess, as much as {name} "
+                          f"({share:.0%}): the log cannot tell a lag on the vehicle from states logged late "
+                          f"(an estimator's or a logger's delay, an ESC's dead time); {name} is not named. "
+                          f"Check the log's timestamps, or step the commands and compare the response's shape")
+    return fit
