@@ -1,31 +1,36 @@
-"""Sim-to-real gap diagnosis: where the model and a flight log differ, which
-unmodelled effect causes it, and how far the gap shrinks once it is added.
+"""Sim-to-real gap diagnosis: where the model and a flight log differ, which unmodelled effect
+causes it, and how far the gap shrinks once it is added.
 
->>> from analysis.gap.synth import synth                          # doctest: +SKIP
+>>> from analysis.gap.log.synth import synth                      # doctest: +SKIP
 >>> from analysis.gap.diagnose import diagnose                    # doctest: +SKIP
 >>> d = diagnose(synth(["motor_lag"], seed=1).log)                # doctest: +SKIP
 >>> d.verdict, d.cause, round(d.gap()["shrink"], 2)               # doctest: +SKIP
 ('explained', 'motor_lag', 0.97)
 
-Modules, one step each:
+The room by stage, one sub-package each, in the order a log goes through them; each hands one
+object forward and imports only from the stages before it (``tests/unit/test_layout.py``):
 
-- reading: ``flightlog`` (the log in memory), ``logs`` (CSV, validation), ``ulog``, ``px4`` and
-  ``px4var`` (a PX4 ULog's topics -> the columns, the estimator's variances), ``ulogwrite``
-  (a ULog writer), ``quat`` (PX4 quaternions), ``surface`` (the water surface in the log's
-  frame), ``sanity`` and ``consistency`` (refusals of logs that cannot be right: frames,
-  kinematics, gravity), ``synth`` (synthetic logs);
-- the model against the log: ``engine`` and ``inputs`` (batched model evaluation, actuator
-  lags), ``kinematics`` (rotations, kinematic residuals), ``noise`` (the noise model, white
-  and coloured), ``residuals`` (weak-form residuals, their floor, the surface band),
-  ``switching`` (does the model's switching law hold at the surface), ``where`` (residual
-  map, spectra), ``segments`` (folds, hold-outs);
-- which effect: ``library`` and ``fitting`` (candidates, plausible ranges), ``ceiling`` (black
-  box), ``attribution`` (causes, verdict), ``timing`` (a command delay, a lag's look-alike),
-  ``shrink`` (re-simulation), ``lookalikes`` (what tells two candidates apart);
-- out: ``diagnose`` (the pipeline, the JSON), ``report`` (HTML), ``calibrated`` (the calibrated
-  FMU), ``cli`` (``alioth synth``, ``alioth diagnose``, ``alioth convert``).
+1. :mod:`~analysis.gap.log`: reading the CSV and the ULog (the PX4 mapping and variances), the
+   validation, the water surface, ``alioth convert``, the synthetic logs. Object: the log as
+   read, an immutable :class:`~analysis.gap.log.flightlog.FlightLog`;
+2. :mod:`~analysis.gap.checks`: the refusals of logs that cannot be right (frames, kinematics,
+   gravity). Object: the checks' outcomes;
+3. :mod:`~analysis.gap.evidence`: the log prepared, the switching band, the noise model, the
+   residuals and their floor, the residual map and spectra, the segments. Object: the
+   :class:`~analysis.gap.evidence.evidence.Evidence`;
+4. :mod:`~analysis.gap.causes`: the library of candidates, the fits, the ceiling, the
+   attribution, the timing, the re-simulation (shrink, naming), the remainder, the look-alikes,
+   the judgement. Object: the :class:`~analysis.gap.causes.attribution.Attribution`;
+5. :mod:`~analysis.gap.output`: the JSON, the HTML report, the calibrated FMU.
 
-See docs/diagnosis.md.
+Beside the stages: :mod:`~analysis.gap.plant` (the plant evaluated along a log's samples, the
+base every stage uses) and :mod:`~analysis.gap.errors` (every error of the room, one line each);
+at the top, :mod:`~analysis.gap.diagnose` (the pipeline, the stages in order) and
+:mod:`~analysis.gap.cli` (``alioth synth``, ``alioth diagnose``, ``alioth convert``). Where to
+look: a new log format, :mod:`~analysis.gap.log`; a new refusal, :mod:`~analysis.gap.checks`; a
+new noise model, :mod:`~analysis.gap.evidence` (:mod:`~analysis.gap.evidence.noise`); a new
+candidate effect, :mod:`~analysis.gap.causes` (:mod:`~analysis.gap.causes.library`). See
+docs/diagnosis.md.
 
 May import :mod:`model` and :mod:`analysis.mission` (the simulator, the controller that flies
 the synthetic flights), and :mod:`fmu_build` for the calibrated FMU; never

@@ -103,23 +103,15 @@ def _add_surface_option(p) -> None:
                         "dynamics; default: estimated for a ULog, z = 0 for a CSV (CONTRACTS)")
 
 
-def _is_ulog(path: Path) -> bool:
-    from .ulogwrite import MAGIC
-
-    if not path.exists():
-        return False
-    with open(path, "rb") as fh:
-        return fh.read(7) == MAGIC
-
-
 def _read(args, checks=None, validated: bool = True):
     """The log of ``args.log`` (ULog options applied) and its kind, ``ulog`` or ``csv``."""
-    from .logs import read_log, validate
-    from .px4 import OMEGA_SCALE
-    from .ulog import read_ulog
+    from .log.px4 import OMEGA_SCALE
+    from .log.read import is_ulog, read_log
+    from .log.ulog import read_ulog
+    from .log.validate import validate
 
     path = Path(args.log)
-    if _is_ulog(path):
+    if is_ulog(path):
         scale = OMEGA_SCALE if args.omega_scale is None else args.omega_scale
         log = read_ulog(path, omega_scale=scale, beta=args.beta, tilt_channel=args.tilt_channel)
         if validated:
@@ -138,20 +130,8 @@ def _say(lines) -> None:
         print(line, file=sys.stderr)
 
 
-def _mapping_lines(log) -> list[str]:
-    return ["  " + f"{m['columns']:<16} <- {m['source']}: {m['conversion']}" for m in log.meta.get("mapping", [])]
-
-
-def _surface_line(surface) -> str:
-    j = surface.to_json()
-    if j["z"] is None:
-        return f"surface: none ({surface.source.replace('_', ' ')}); z shifted by {-surface.shift:+.4f} m"
-    se = f" +- {j['se']:.4f}" if j["se"] is not None else ""
-    return f"surface: z = {j['z']:.4f}{se} m in the log's frame ({surface.source}); z -> z - ({surface.shift:.4f} m)"
-
-
 def _synth(args) -> int:
-    from .synth import parse_effects, synth, write_synth
+    from .log.synth import parse_effects, synth, write_synth
 
     effects = parse_effects(args.effect)
     if args.repeat < 1:
@@ -171,10 +151,11 @@ def _diagnose(args) -> int:
     from analysis.cli import emit_json
     from analysis.params_cli import parameters_from
 
+    from .checks.refusals import Refusals, parse_skip, refuse
     from .diagnose import Settings, diagnose
-    from .logs import Checks
-    from .sanity import Refusals, parse_skip, refuse
-    from .surface import resolve_surface
+    from .log.convert import mapping_lines, surface_line
+    from .log.surface import resolve_surface
+    from .log.validate import Checks
 
     params = parameters_from(args)
     refusals = Refusals(skip=parse_skip(args.skip_check))
@@ -182,14 +163,14 @@ def _diagnose(args) -> int:
     log, kind = _read(args, checks)
     surface = resolve_surface(log, params, args.surface_z, kind)
     # said once the log is accepted: a refused log gets its one line only (CONTRACTS)
-    info = ([f"alioth diagnose: {args.log} mapped as"] + _mapping_lines(log) if kind == "ulog" else [])
-    info += [f"alioth diagnose: {_surface_line(surface)}"] + [f"alioth diagnose: note: {n}" for n in surface.notes]
+    info = ([f"alioth diagnose: {args.log} mapped as"] + mapping_lines(log) if kind == "ulog" else [])
+    info += [f"alioth diagnose: {surface_line(surface)}"] + [f"alioth diagnose: note: {n}" for n in surface.notes]
     if args.checks_only:
-        from .diagnose import _clean
+        from .output.record import clean
 
         results = refuse(surface.apply(log), params, refusals)
         _say(info)
-        emit_json(_clean({"log": log.source, "checks": [r.to_json() for r in results]}),
+        emit_json(clean({"log": log.source, "checks": [r.to_json() for r in results]}),
                   None if args.json in ("-", "") else args.json)
         return 0
     result = diagnose(log, params, Settings(ceiling=not args.no_ceiling, noise=args.noise, refusals=refusals),
@@ -197,12 +178,12 @@ def _diagnose(args) -> int:
     _say(info)
     obj = result.to_json()
     if args.report:
-        from .report import write_report
+        from .output.report import write_report
 
         write_report(result, args.report)
         obj["report"] = str(args.report)
     if args.fmu_out:
-        from .calibrated import write_calibrated_fmu
+        from .output.calibrated import write_calibrated_fmu
 
         fmu = write_calibrated_fmu(result, args.fmu_out, args.log)
         obj["fmu"] = fmu.to_json()
@@ -219,38 +200,16 @@ def _diagnose(args) -> int:
 def _convert(args) -> int:
     from analysis.params_cli import parameters_from
 
-    from .errors import LogError
-    from .logs import validate, write_csv
-    from .surface import Surface, resolve_surface
+    from .log.convert import convert, mapping_lines
+    from .log.read import is_ulog
 
     path = Path(args.log)
-    if not _is_ulog(path):
+    if not is_ulog(path):
         raise ValueError(f"alioth convert reads PX4 ULog files: {path} " +
                          ("does not exist" if not path.exists() else "is not one (no ULog header)"))
     params = parameters_from(args)
     log, _ = _read(args, validated=False)
-    lines = [f"alioth convert: {path} mapped as"] + _mapping_lines(log)
-    try:
-        validate(log)
-        problem = None
-    except LogError as exc:
-        problem = str(exc)
-    if problem is None:
-        surface = resolve_surface(log, params, args.surface_z, "ulog")
-    elif isinstance(args.surface_z, float):
-        surface = Surface(args.surface_z, args.surface_z, "given")
-    else:
-        surface = Surface(0.0, 0.0, "log")
-        lines.append(f"warning: the surface was not estimated ({problem}); z stays the estimator's, z = 0 at its "
-                     f"origin: give --surface-z Z")
-    if problem is not None:
-        lines.append(f"warning: the CSV will not diagnose as it is: {problem}")
-    out = surface.apply(log)
-    if surface.estimate is not None or surface.source == "given":
-        lines.append(_surface_line(surface))
-    lines += [f"note: {n}" for n in surface.notes]
-    write_csv(out, args.out)
-    lines.append(f"alioth convert: wrote {args.out} ({len(out)} rows, {out.duration:.1f} s, "
-                 f"{len(out.extra)} extra column(s): {' '.join(out.extra) or '-'})")
+    lines = [f"alioth convert: {path} mapped as"] + mapping_lines(log)
+    lines += convert(log, args.out, params, args.surface_z)
     print("\n".join(lines))
     return 0

@@ -17,8 +17,8 @@ import math
 
 import numpy as np
 
-from .residuals import DOFS, predicted_increments, smooth
-from .where import BETA_EDGES, SPEED_EDGES, ZONES
+from ..evidence.residuals import DOFS
+from ..evidence.where import BETA_EDGES, SPEED_EDGES, ZONES
 
 __all__ = ["write_report", "render"]
 
@@ -37,7 +37,7 @@ def _png(fig) -> str:
 def _map_figure(d):
     import matplotlib.pyplot as plt
 
-    wm = d.where
+    wm = d.evidence.where
     fig, axes = plt.subplots(1, 2, figsize=(12, 3.8), constrained_layout=True)
     share = wm.energy / wm.total_excess if wm.total_excess > 0 else wm.energy * 0
     im = axes[0].imshow(share.T, cmap="magma_r", vmin=0, vmax=max(share.max(), 1e-9), aspect="auto")
@@ -70,24 +70,13 @@ def _map_figure(d):
     return _png(fig)
 
 
-def _after_residual(d):
-    j = d.attribution.joint
-    if j is None:
-        return None
-    P = d.params.replace(**j.params)
-    from .engine import Engine
-
-    inc = predicted_increments(d.prep, P, Engine())
-    return d.res.r - smooth(d.prep, inc - d.res.pred)
-
-
 def _series_figure(d):
     import matplotlib.pyplot as plt
 
-    prep, res, wm = d.prep, d.res, d.where
+    prep, res, wm = d.evidence.prep, d.evidence.res, d.evidence.where
     dofs = [w["dof"] for w in wm.where[:3]] or ["w"]
     dofs = list(dict.fromkeys(dofs))
-    after = _after_residual(d)
+    after = d.attribution.residual_after()
     t = prep.t_mid
     fig, axes = plt.subplots(len(dofs) + 1, 1, figsize=(11, 2.1 * (len(dofs) + 1)), sharex=True)
     for ax, dof in zip(axes, dofs):
@@ -117,10 +106,11 @@ def _series_figure(d):
 def _spectra_figure(d):
     import matplotlib.pyplot as plt
 
-    if not d.where.spectra:
+    spectra = d.evidence.where.spectra
+    if not spectra:
         return ""
     fig, ax = plt.subplots(figsize=(7, 3))
-    for (dof, med), s in d.where.spectra.items():
+    for (dof, med), s in spectra.items():
         ax.semilogy(s["f"], s["psd"], lw=0.8, label=f"{dof} in {med} (peak {s['peak_hz']:.2f} Hz)")
     ax.set_xlim(0, 10)
     ax.set_xlabel("frequency (Hz)")
@@ -132,7 +122,7 @@ def _spectra_figure(d):
 def _shrink_figure(d):
     import matplotlib.pyplot as plt
 
-    s = d.shrink
+    s = d.attribution.shrink
     traces = list(s.traces.items())[:4]
     figs = ""
     if traces:
@@ -146,7 +136,7 @@ def _shrink_figure(d):
                 ax.tick_params(labelsize=7)
             row[0].legend(fontsize=6)
             w = s.windows[i]
-            row[1].set_title(f"window at t = {d.prep.t[w.start]:.1f} s ({ZONES[w.zone]}, fold {w.fold})", fontsize=8)
+            row[1].set_title(f"window at t = {d.evidence.prep.t[w.start]:.1f} s ({ZONES[w.zone]}, fold {w.fold})", fontsize=8)
         figs += _png(fig)
     table = s.table()
     if table:
@@ -193,7 +183,8 @@ def _surface_text(sf: dict) -> str:
 
 
 def render(d) -> str:
-    """The report of a :class:`~analysis.gap.diagnose.Diagnosis` as one HTML string."""
+    """The report of a :class:`~analysis.gap.diagnose.Diagnosis` as one HTML string (its JSON, and
+    the evidence and the attribution it carries)."""
     import matplotlib
 
     matplotlib.use("Agg")
