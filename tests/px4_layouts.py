@@ -1,10 +1,10 @@
 """PX4 ULogs in the layouts of several firmware generations, written from a known flight.
 
-Written for the tests, independently of the reader (``analysis/gap/px4.py``): the topics and
+Written for the tests, independently of the reader (``analysis/gap/log/px4.py``): the topics and
 fields of each generation are listed here as PX4's message definitions give them (trimmed to
 what matters plus a few fields the reader must skip), and the conversions (quaternions, NED
 velocities, PWM, rpm) are computed here with scipy's rotations, not the project's. Only the
-byte-level writer (``analysis.gap.ulogwrite``) is shared, and pyulog reads the result.
+byte-level writer (``analysis.gap.log.ulogwrite``) is shared, and pyulog reads the result.
 
 Generations:
 
@@ -26,7 +26,7 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from analysis.gap.ulogwrite import ULogWriter
+from analysis.gap.log.ulogwrite import ULogWriter
 
 GENERATIONS = ("v1.8", "v1.12", "v1.14", "v1.15")
 #: A gyro bias (rad/s) the raw gyro of the older layouts carries, and the estimator reports.
@@ -46,7 +46,8 @@ def quaternions(euler: np.ndarray) -> np.ndarray:
 
 
 def ned_velocity(euler: np.ndarray, v_body: np.ndarray) -> np.ndarray:
-    return Rotation.from_euler("ZYX", euler[:, ::-1]).apply(v_body)
+    # a copy: scipy's rotations refuse a read-only buffer (a FlightLog's arrays are read-only)
+    return Rotation.from_euler("ZYX", euler[:, ::-1]).apply(np.array(v_body))
 
 
 def pwm_of(u, lo, hi):

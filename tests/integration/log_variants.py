@@ -1,6 +1,6 @@
 """Flight logs with the faults real data has, and in wrong frames, for the refusal checks.
 
-Written apart from :mod:`analysis.gap.sanity` (its own numpy rotation, its own noise): the
+Written apart from :mod:`analysis.gap.checks.refusals` (its own numpy rotation, its own noise): the
 checks must pass every faulty-but-right log and refuse every wrong-frame one.
 
 Faults (each returns a new :class:`FlightLog`): :func:`coloured` (the synthetic flight's white
@@ -25,8 +25,8 @@ import sys
 import numpy as np
 
 from analysis.gap.errors import FrameError
-from analysis.gap.flightlog import FlightLog
-from analysis.gap.synth import Noise
+from analysis.gap.log.flightlog import FlightLog
+from analysis.gap.log.synth import Noise
 
 STATES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 C = {c: i for i, c in enumerate(STATES)}
@@ -187,9 +187,9 @@ def good_logs(seeds=(101,)):
     import tempfile
     from pathlib import Path
 
-    from analysis.gap.logs import read_log
-    from analysis.gap.synth import EXTENSIONS, synth
-    from analysis.gap.ulog import write_ulog
+    from analysis.gap.log.read import read_log
+    from analysis.gap.log.synth import EXTENSIONS, synth
+    from analysis.gap.log.ulog import write_ulog
     from model.effects import EFFECTS
 
     for seed in seeds:
@@ -217,7 +217,7 @@ def good_logs(seeds=(101,)):
 def main(argv=None) -> int:
     import argparse
 
-    from analysis.gap.sanity import check_log
+    from analysis.gap.checks.refusals import check_log
 
     ap = argparse.ArgumentParser(description="margins of the refusal checks")
     ap.add_argument("--seeds", type=int, default=2)

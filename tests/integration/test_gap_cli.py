@@ -10,8 +10,8 @@ import pandas as pd
 import pytest
 
 from analysis.cli import main
-from analysis.gap.logs import write_csv
-from analysis.gap.synth import synth
+from analysis.gap.log.csvlog import write_csv
+from analysis.gap.log.synth import synth
 
 
 @pytest.fixture(scope="module")

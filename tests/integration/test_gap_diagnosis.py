@@ -167,7 +167,7 @@ def test_library_effect_with_an_unmodelled_one_is_partly_explained(diagnosed):
 @pytest.mark.parametrize("name", sorted(SEEDS))
 def test_synthetic_logs_pass_the_refusal_checks_with_margins(diagnosed, name):
     """Every log above (each effect, the pairs, two flights) passes the refusal checks of
-    analysis/gap/sanity.py far from their thresholds (docs/diagnosis.md, Refusals)."""
+    analysis/gap/checks/refusals.py far from their thresholds (docs/diagnosis.md, Refusals)."""
     result, _ = diagnosed(name)
     checks = {c["name"]: c for c in result["checks"]}
     assert all(c["passed"] is not False for c in checks.values()), checks
@@ -192,10 +192,9 @@ def test_look_alikes_are_reported_with_what_tells_them_apart():
     default margin of 10 %, so the JSON lists none). With the margin widened to 30 %, every
     non-cause within it, and only those, is reported beside the cause, with where the two
     differ most, the tilts compared, and advice."""
+    from analysis.gap.causes.lookalikes import TILTS, lookalikes
     from analysis.gap.diagnose import Settings, diagnose
-    from analysis.gap.engine import Engine
-    from analysis.gap.lookalikes import TILTS, lookalikes
-    from analysis.gap.synth import synth
+    from analysis.gap.log.synth import synth
 
     d = diagnose(synth(("quadratic_damping",), seed=SEEDS["quadratic_damping"]).log, settings=Settings(ceiling=False))
     causes = d.attribution.causes
@@ -204,7 +203,7 @@ def test_look_alikes_are_reported_with_what_tells_them_apart():
     margin = 0.3
     expected = {n for n, v in share.items() if n not in causes and v >= max(share[causes[0]] - margin, 0.25)}
     assert expected, share  # the test has look-alikes to find
-    found = lookalikes(d.prep, d.res, d.attribution, Engine(), margin=margin)
+    found = lookalikes(d.evidence, d.attribution, margin=margin)
     assert {a["name"] for a in found} == expected
     for a in found:
         assert a["of"] == causes[0] and a["held_out_explained"] == pytest.approx(share[a["name"]])

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from analysis.cli import main
-from analysis.gap.synth import synth
+from analysis.gap.log.synth import synth
 from model.parameters import TABLE, Parameters
 from px4_layouts import write_px4
 
@@ -42,7 +42,7 @@ def shifted():
 
 @pytest.mark.parametrize("effect", [e for e, _ in LOGS])
 def test_the_surface_estimate_recovers_the_offset(shifted, effect):
-    from analysis.gap.surface import estimate_surface
+    from analysis.gap.log.surface import estimate_surface
 
     log, off = shifted[effect]
     est = estimate_surface(log)
@@ -54,7 +54,7 @@ def test_the_surface_estimate_recovers_the_offset(shifted, effect):
 
 
 def test_a_flight_in_one_medium_says_so(shifted):
-    from analysis.gap.surface import resolve_surface
+    from analysis.gap.log.surface import resolve_surface
 
     log, off = shifted["none"]
     air = resolve_surface(log.slice(0, 1400), kind="ulog")  # hover and dash, before the plunge
@@ -83,15 +83,13 @@ def _fly_windows(fmu_path, diagnosis, overrides=None):
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
-    from analysis.gap.residuals import actual_inputs
-
     md = read_model_description(str(fmu_path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_path)), modelIdentifier="MirsAlioth",
                       instanceName="windows")
-    prep, sr = diagnosis.prep, diagnosis.shrink
+    prep, sr = diagnosis.evidence.prep, diagnosis.attribution.shrink
     P = diagnosis.params.replace(**diagnosis.fitted_parameters()) if overrides is None else Parameters()
-    omega, beta = actual_inputs(prep, P)
+    omega, beta = prep.actual_inputs(P)
     names = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
     inputs = [vr[f"omega[{m}]"] for m in range(1, 5)] + [vr["beta"]]
     out_vr = [vr[n] for n in names[6:]]

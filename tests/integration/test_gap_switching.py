@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from analysis.gap.diagnose import diagnose
-from analysis.gap.residuals import SWITCH_MARGIN, switching_ambiguous
-from analysis.gap.synth import synth
+from analysis.gap.evidence.prepare import SWITCH_MARGIN, switching_ambiguous
+from analysis.gap.log.synth import synth
 from model.parameters import Parameters
 
 
@@ -24,17 +24,18 @@ def without_band():
 
 def test_a_plant_without_the_band_has_no_gap(without_band):
     d = without_band
-    assert d.verdict == "no_gap", d.where.where[:3]
-    assert not d.switching.trusted
-    assert d.switching.best != "model"
-    assert d.switching.chi2["model"] > d.switching.chi2[d.switching.best] + 25
+    assert d.verdict == "no_gap", d.evidence.where.where[:3]
+    switching = d.evidence.switching
+    assert not switching.trusted
+    assert switching.best != "model"
+    assert switching.chi2["model"] > switching.chi2[switching.best] + 25
     assert any("switching law" in n for n in d.attribution.notes)
 
 
 def test_the_model_own_law_is_trusted():
     d = diagnose(synth((), seed=132).log)
     assert d.verdict == "no_gap"
-    assert d.switching.trusted and d.switching.intervals > 0
+    assert d.evidence.switching.trusted and d.evidence.switching.intervals > 0
 
 
 def test_the_band_lies_where_the_laws_disagree_and_nowhere_else():

@@ -13,10 +13,11 @@ import pytest
 
 from analysis.cli import main
 from analysis.gap.errors import RefusedLogError
-from analysis.gap.logs import read_log, write_csv
-from analysis.gap.sanity import CHECKS, Refusals, check_log, refuse
-from analysis.gap.synth import synth
-from analysis.gap.ulog import write_ulog
+from analysis.gap.log.csvlog import write_csv
+from analysis.gap.log.read import read_log
+from analysis.gap.checks.refusals import CHECKS, Refusals, check_log, refuse
+from analysis.gap.log.synth import synth
+from analysis.gap.log.ulog import write_ulog
 from log_variants import ERROR, EXPECTED, WRONG, faulty, summary, wrong
 
 THRESHOLD = Refusals().max_residual_ratio

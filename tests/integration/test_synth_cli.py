@@ -9,8 +9,9 @@ import pandas as pd
 import pytest
 
 from analysis.cli import main
-from analysis.gap.logs import REQUIRED, read_log
-from analysis.gap.synth import Noise, synth
+from analysis.gap.log.flightlog import REQUIRED
+from analysis.gap.log.read import read_log
+from analysis.gap.log.synth import Noise, synth
 from model.effects import TRUTH
 
 

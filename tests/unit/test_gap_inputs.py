@@ -7,7 +7,7 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from analysis.gap.inputs import first_order_hold, motor_speeds, servo_tilt
+from analysis.gap.plant.inputs import first_order_hold, motor_speeds, servo_tilt
 from model.dynamics import AIR, WATER
 from model.parameters import Parameters
 

@@ -20,7 +20,9 @@ from analysis.gap.errors import (
     ShortLogError,
     TimeOrderError,
 )
-from analysis.gap.logs import REQUIRED, FlightLog, read_log, write_csv
+from analysis.gap.log.csvlog import write_csv
+from analysis.gap.log.flightlog import REQUIRED, FlightLog
+from analysis.gap.log.read import read_log
 
 
 def _log(n=3001, dt=0.01, seed=0, roll=0.1, roll_hz=0.5) -> pd.DataFrame:
@@ -182,8 +184,8 @@ def test_missing_file():
 
 
 def test_ulog_round_trip_and_missing_topic(tmp_path):
-    from analysis.gap.logs import from_frame
-    from analysis.gap.ulog import write_ulog
+    from analysis.gap.log.csvlog import from_frame
+    from analysis.gap.log.ulog import write_ulog
 
     log = from_frame(_log(), "test")
     path = tmp_path / "log.ulg"

@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis.gap.kinematics import kinematic_increments
-from analysis.gap.noise import estimate, floor_uncertainty
+from analysis.gap.evidence.kinematics import kinematic_increments
+from analysis.gap.evidence.noise import estimate, floor_uncertainty
 from coloured import ar1
 
 SIGMA = np.array([0.005] * 3 + [0.001, 0.001, 0.002] + [0.01] * 6)
@@ -23,7 +23,7 @@ DT = 0.01
 @pytest.fixture(scope="module")
 def synthetic():
     """A nominal flight (seed 17) and its noisy log."""
-    from analysis.gap.synth import synth
+    from analysis.gap.log.synth import synth
 
     return synth((), seed=17)
 
@@ -115,9 +115,10 @@ def test_the_estimators_own_variances_set_the_floor(synthetic):
     """With the log's ``sigma_*`` columns twice the true noise, ``noise_source="log"`` doubles
     the floor (the prediction noise aside, within 3 %); the data's own estimate stays the truth
     (within 6 %), so the report can compare the two."""
-    from analysis.gap.engine import Engine
-    from analysis.gap.flightlog import STATE_COLUMNS, FlightLog
-    from analysis.gap.residuals import prepare, residuals
+    from analysis.gap.plant.engine import Engine
+    from analysis.gap.log.flightlog import STATE_COLUMNS, FlightLog
+    from analysis.gap.evidence.prepare import prepare
+    from analysis.gap.evidence.residuals import residuals
 
     s = synthetic
     truth = s.log.y - s.flight.y

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.gap.library import EDGE, LIBRARY, PLAUSIBLE, implausible, plausible_ranges
+from analysis.gap.causes.library import EDGE, LIBRARY, PLAUSIBLE, implausible, plausible_ranges
 from model.effects import EFFECT_PARAMS
 from model.parameters import Parameters
 

@@ -16,9 +16,9 @@ from scipy.spatial.transform import Rotation
 
 from analysis.cli import main
 from analysis.gap.errors import ChannelError, NoSourceError
-from analysis.gap.flightlog import SIGMA_COLUMNS, FlightLog
-from analysis.gap.ulog import read_ulog
-from analysis.gap.ulogwrite import ULogWriter
+from analysis.gap.log.flightlog import SIGMA_COLUMNS, FlightLog
+from analysis.gap.log.ulog import read_ulog
+from analysis.gap.log.ulogwrite import ULogWriter
 from model.parameters import Parameters
 from px4_layouts import GENERATIONS, GYR_NOISE, GYRO_BIAS, VAR_POS, VAR_QUAT, VAR_ROT, VAR_VEL, write_px4
 
@@ -254,7 +254,7 @@ def test_convert_writes_a_log_that_will_not_diagnose_and_says_why(tmp_path, caps
 
 
 def test_options_for_ulogs_only_are_refused_on_a_csv(tmp_path, flight, capsys):
-    from analysis.gap.logs import write_csv
+    from analysis.gap.log.csvlog import write_csv
 
     csv = tmp_path / "f.csv"
     write_csv(flight, csv)

@@ -5,10 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis.gap.engine import Engine, euler_to_quat_np, plant_states
-from analysis.gap.logs import FlightLog
-from analysis.gap.residuals import derive_medium, noise_sigma, prepare, residuals
-from analysis.gap.where import where_map
+from analysis.gap.plant.engine import Engine, euler_to_quat_np, plant_states
+from analysis.gap.log.flightlog import FlightLog
+from analysis.gap.evidence.prepare import prepare
+from analysis.gap.evidence.residuals import residuals
+from analysis.gap.plant.media import derive_medium
+from analysis.gap.evidence.where import where_map
 from model import functions
 from model.parameters import Parameters
 from coloured import ar1
@@ -17,8 +19,9 @@ from coloured import ar1
 def test_noise_sigma_recovers_white_noise_on_a_smooth_signal():
     rng = np.random.default_rng(0)
     t = np.arange(20000) * 0.01
-    y = np.column_stack([np.sin(0.7 * t), 3 * np.cos(0.2 * t)]) + rng.normal(0, [0.01, 0.002], (len(t), 2))
-    assert np.allclose(noise_sigma(y), [0.01, 0.002], rtol=0.05)
+    sigma = np.array([0.01, 0.002] * 6)
+    y = np.column_stack([np.sin(0.7 * t), 3 * np.cos(0.2 * t)] * 6) + rng.normal(0, sigma, (len(t), 12))
+    assert np.allclose(FlightLog(t, y, np.zeros((len(t), 5))).noise_sigma(), sigma, rtol=0.05)
 
 
 def test_engine_matches_the_model_function():
@@ -37,7 +40,7 @@ def test_engine_matches_the_model_function():
 
 
 def test_euler_quaternion_round_trip():
-    from analysis.gap.quat import euler_of_quat
+    from analysis.gap.log.quat import euler_of_quat
 
     eul = np.array([[0.1, -0.2, 2.5], [-1.0, 0.4, -3.0]])
     assert np.allclose(euler_of_quat(euler_to_quat_np(eul)), eul)
@@ -71,7 +74,7 @@ def test_derive_medium_steps_the_models_switching_logic(over):
 
 @pytest.fixture(scope="module")
 def nominal_log():
-    from analysis.gap.synth import synth
+    from analysis.gap.log.synth import synth
 
     return synth((), seed=3, duration=40.0)
 
@@ -79,7 +82,7 @@ def nominal_log():
 @pytest.fixture(scope="module")
 def nominal_flights():
     """Three noise-free flights of the nominal plant (seeds 3, 4, 5)."""
-    from analysis.gap.synth import synth
+    from analysis.gap.log.synth import synth
 
     return [synth((), seed=s) for s in (3, 4, 5)]
 
@@ -119,7 +122,7 @@ def test_noise_levels_estimated_from_the_log(nominal_log):
 
 def test_too_sparse_log_is_not_diagnosed_silently():
     log = FlightLog(np.arange(10.0), np.zeros((10, 12)), np.zeros((10, 5)))
-    from analysis.gap.logs import validate
+    from analysis.gap.log.validate import validate
     from analysis.gap.errors import ShortLogError
 
     with pytest.raises(ShortLogError):

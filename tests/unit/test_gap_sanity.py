@@ -1,4 +1,4 @@
-"""Refusal checks (analysis/gap/sanity.py) on analytic logs written apart from the model: right
+"""Refusal checks (analysis/gap/checks/refusals.py) on analytic logs written apart from the model: right
 logs pass with stated margins, whatever their noise and timing faults; wrong-frame logs are
 refused with the mistake named.
 
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from analysis.gap.errors import FrameError, GravityError, KinematicsError, RefusedLogError
-from analysis.gap.flightlog import FlightLog
-from analysis.gap.sanity import CHECKS, Refusals, check_log, parse_skip, refuse
+from analysis.gap.log.flightlog import FlightLog
+from analysis.gap.checks.refusals import CHECKS, Refusals, check_log, parse_skip, refuse
 from model.parameters import Parameters
 
 P = Parameters()

@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis.gap.residuals import prepare
-from analysis.gap.segments import make_segments
+from analysis.gap.evidence.prepare import prepare
+from analysis.gap.evidence.segments import make_segments
 
 
 @pytest.fixture(scope="module")
 def prep():
-    from analysis.gap.synth import synth
+    from analysis.gap.log.synth import synth
 
     return prepare(synth((), seed=4).log)
 
