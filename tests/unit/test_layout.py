@@ -22,9 +22,11 @@ SHARED = {"cli", "params_cli"}
 MAX_LINES = 600
 GAP = ANALYSIS / "gap"
 #: analysis/gap in order: the errors and the plant (the base every stage uses), the five stages,
-#: then the pipeline and the command line; a module imports only from its own place and before
-GAP_ORDER = ("errors", "plant", "log", "checks", "evidence", "causes", "output", "diagnose", "cli")
+#: then the pipeline (a fleet's, many logs diagnosed together, once it exists) and the command
+#: line; a module imports only from its own place and before
+GAP_ORDER = ("errors", "plant", "log", "checks", "evidence", "causes", "output", "diagnose", "fleet", "cli")
 GAP_STAGES = ("log", "checks", "evidence", "causes", "output")
+GAP_OPTIONAL = {"fleet"}
 
 
 def _module_name(path: Path) -> str:
@@ -142,7 +144,8 @@ def _gap_modules():
 def test_gap_holds_its_stages_and_nothing_else():
     places = sorted(p.stem if p.is_file() else p.name for p in GAP.iterdir()
                     if p.name != "__pycache__" and p.name != "__init__.py" and (p.suffix == ".py" or p.is_dir()))
-    assert places == sorted(GAP_ORDER), places
+    assert set(places) <= set(GAP_ORDER), f"analysis/gap holds {sorted(set(places) - set(GAP_ORDER))}: give it a place"
+    assert set(GAP_ORDER) - GAP_OPTIONAL <= set(places), sorted(set(GAP_ORDER) - set(places))
 
 
 @pytest.mark.parametrize("stage", GAP_ORDER[1:7])
