@@ -144,9 +144,12 @@ def report(calls: list, out=sys.stdout) -> dict:
     print(f"by stage (the top and the base left out): {' > '.join(seq) or '-'}", file=out)
     print(f"  {len(seq)} stage stays; {len(back)} entries into an earlier stage than the furthest reached: "
           f"{len(obj)} through an object handed forward, {len(back) - len(obj)} plain calls", file=out)
-    for (m0, _), (m1, fn) in back:
-        kind = "object" if through_object(fn) else "PLAIN"
-        print(f"    {kind:6} {m0} -> {m1}: {fn}", file=out)
+    seen = {}
+    for (m0, _), (m1, fn) in back:  # each kind of entry once, with how often it happens
+        key = ("object" if through_object(fn) else "PLAIN", m0, m1, fn)
+        seen[key] = seen.get(key, 0) + 1
+    for (kind, m0, m1, fn), n in seen.items():
+        print(f"    {kind:6} {m0} -> {m1}: {fn}" + (f"  (x {n})" if n > 1 else ""), file=out)
     return total
 
 
