@@ -141,7 +141,8 @@ def report(calls: list, out=sys.stdout) -> dict:
     obj = [b for b in back if through_object(b[1][1])]
     total.update(stage_stays=len(seq), back=len(back), back_through_objects=len(obj),
                  back_plain=len(back) - len(obj))
-    print(f"by stage (the top and the base left out): {' > '.join(seq) or '-'}", file=out)
+    shown = " > ".join(seq[:24]) + (f" > ... ({len(seq) - 24} more)" if len(seq) > 24 else "")
+    print(f"by stage (the top and the base left out): {shown or '-'}", file=out)
     print(f"  {len(seq)} stage stays; {len(back)} entries into an earlier stage than the furthest reached: "
           f"{len(obj)} through an object handed forward, {len(back) - len(obj)} plain calls", file=out)
     seen = {}
