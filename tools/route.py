@@ -13,13 +13,14 @@ and are not counted.
 * a *stay* is a maximal run of the route inside one module;
 * a *return* is a stay in a module the route had already left (stays minus modules).
 
-Printed: the totals, then per module its stays and returns. Then the same route by stage
+Printed: the totals, then per module its stays and returns. Then the route by stage
 (:func:`stage_of`: the sub-package, or for the flat layout of commit 432556a the stage its
-module moved to, :data:`FLAT_STAGES`): the pipeline's top (``diagnose``, ``cli``) and the base
-the stages share (``errors``, ``plant/``) are left out, and every move back to an earlier stage
-is listed, split into those through an object handed forward (the function entered is a
-method or property of a class: ``Evidence.increments``) and plain calls of an earlier stage's
-module functions (the detours the layout is meant to remove).
+module moved to, :data:`FLAT_STAGES`; the pipeline's top, ``diagnose`` and ``cli``, and the base
+the stages share, ``errors`` and ``plant/``, left out), and every call back into an earlier
+stage (the caller, the nearest ``analysis/gap`` function up the stack, in a later stage than the
+function called; the top counts as the furthest stage reached so far), split into calls through
+an object handed forward (a method or property of a class: ``Evidence.increments``) and plain
+calls of an earlier stage's module functions (the detours the layout is meant to remove).
 """
 
 from __future__ import annotations
@@ -91,13 +92,19 @@ class Tracer:
             if code in self.seen:
                 return
             self.seen.add(code)
-        self.calls.append((mod, code.co_qualname))
+        caller, f = None, frame.f_back  # the nearest gap function up the stack
+        while f is not None and caller is None:
+            caller = self.modules.get(f.f_code.co_filename, 0)
+            if caller == 0:
+                caller = self.modules[f.f_code.co_filename] = module_of(f.f_code.co_filename)
+            f = f.f_back
+        self.calls.append((mod, code.co_qualname, caller))
 
 
 def stays(route: list) -> list:
     """``(module, first function entered)`` of each maximal run of one module."""
     out = []
-    for mod, fn in route:
+    for mod, fn, *_ in route:
         if not out or out[-1][0] != mod:
             out.append((mod, fn))
     return out
@@ -115,7 +122,7 @@ def report(calls: list, out=sys.stdout) -> dict:
     for mod, _ in st:
         per[mod] = per.get(mod, 0) + 1
     n_fn = {}
-    for mod, _ in calls:
+    for mod, *_ in calls:
         n_fn[mod] = n_fn.get(mod, 0) + 1
     total = {"calls": len(calls), "stays": len(st), "modules": len(per), "returns": len(st) - len(per)}
     print(f"route: {total['calls']} function calls, {total['stays']} stays in {total['modules']} modules, "
@@ -123,34 +130,31 @@ def report(calls: list, out=sys.stdout) -> dict:
     print(f"  {'module':28} {'stage':9} {'calls':>6} {'stays':>6} {'returns':>8}", file=out)
     for mod in sorted(per, key=lambda m: (-per[m], m)):
         print(f"  {mod:28} {stage_of(mod):9} {n_fn[mod]:6d} {per[mod]:6d} {per[mod] - 1:8d}", file=out)
-    # the route by stage: entries into an earlier stage than the furthest one reached, from a
-    # later stage or from the top (the base, shared by all, is left out)
-    furthest, prev, seq, back = -1, None, [], []
-    for mod, fn in st:
+    # the route by stage (the top and the base left out), and the calls back: a function of an
+    # earlier stage called from a later one's (the top counts as the furthest stage reached)
+    furthest, seq, back = -1, [], {}
+    for mod, fn, caller in calls:
         s = stage_of(mod)
-        if s == "base":
+        if s not in STAGES:
             continue
-        if s in STAGES:
-            k = STAGES.index(s)
-            if prev is not None and stage_of(prev[0]) != s and k < furthest:
-                back.append((prev, (mod, fn)))
-            furthest = max(furthest, k)
-            if not seq or seq[-1] != s:
-                seq.append(s)
-        prev = (mod, fn)
-    obj = [b for b in back if through_object(b[1][1])]
-    total.update(stage_stays=len(seq), back=len(back), back_through_objects=len(obj),
-                 back_plain=len(back) - len(obj))
+        k = STAGES.index(s)
+        c = stage_of(caller) if caller is not None else None
+        ck = STAGES.index(c) if c in STAGES else (furthest if c == "top" else -1)
+        if k < ck:
+            key = ("object" if through_object(fn) else "PLAIN", caller, mod, fn)
+            back[key] = back.get(key, 0) + 1
+        furthest = max(furthest, k)
+        if not seq or seq[-1] != s:
+            seq.append(s)
+    n_obj = sum(n for key, n in back.items() if key[0] == "object")
+    n_plain = sum(n for key, n in back.items() if key[0] == "PLAIN")
+    total.update(stage_stays=len(seq), back_through_objects=n_obj, back_plain=n_plain)
     shown = " > ".join(seq[:24]) + (f" > ... ({len(seq) - 24} more)" if len(seq) > 24 else "")
     print(f"by stage (the top and the base left out): {shown or '-'}", file=out)
-    print(f"  {len(seq)} stage stays; {len(back)} entries into an earlier stage than the furthest reached: "
-          f"{len(obj)} through an object handed forward, {len(back) - len(obj)} plain calls", file=out)
-    seen = {}
-    for (m0, _), (m1, fn) in back:  # each kind of entry once, with how often it happens
-        key = ("object" if through_object(fn) else "PLAIN", m0, m1, fn)
-        seen[key] = seen.get(key, 0) + 1
-    for (kind, m0, m1, fn), n in seen.items():
-        print(f"    {kind:6} {m0} -> {m1}: {fn}" + (f"  (x {n})" if n > 1 else ""), file=out)
+    print(f"  {len(seq)} stage stays; {n_obj + n_plain} calls back into an earlier stage: {n_obj} through an "
+          f"object handed forward, {n_plain} plain calls of its functions", file=out)
+    for (kind, caller, mod, fn), n in back.items():
+        print(f"    {kind:6} {caller} -> {mod}: {fn}" + (f"  (x {n})" if n > 1 else ""), file=out)
     return total
 
 
