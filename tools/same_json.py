@@ -8,7 +8,8 @@ key in order (floats by their exact value; the JSON text of a float is its short
 equal values are equal bytes), except the keys in :data:`TIMING_KEYS`, whose values are
 wall-clock times. Every difference is printed as ``file: path: before != after``; a file on
 one side only is a difference too. ``--files`` also compares every other file (the logs)
-byte for byte. Exit code: 0 if all agree, 1 otherwise.
+byte for byte, except :data:`RUNNER_FILES` (the wall times of ``tools/reference.py``'s commands).
+Exit code: 0 if all agree, 1 otherwise.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from pathlib import Path
 #: Keys whose values are wall-clock times (s): ``timings_s`` of ``alioth diagnose`` (per step),
 #: ``log_s`` and ``diagnose_s`` of the foreign table's rows.
 TIMING_KEYS = frozenset({"timings_s", "log_s", "diagnose_s"})
+#: Files that hold nothing but wall-clock times.
+RUNNER_FILES = frozenset({"commands.log"})
 
 
 def _same_float(a: float, b: float) -> bool:
@@ -64,7 +67,7 @@ def compare(before: Path, after: Path, files: bool = False) -> list[str]:
     names |= {p.relative_to(after) for p in after.rglob("*") if p.is_file()}
     for rel in sorted(names):
         is_json = rel.suffix == ".json"
-        if not is_json and not files:
+        if (not is_json and not files) or rel.name in RUNNER_FILES:
             continue
         a, b = before / rel, after / rel
         if not a.exists() or not b.exists():
