@@ -17,34 +17,39 @@ from dataclasses import dataclass
 
 from .vehicle import SHAPE
 
-__all__ = ["ThrustLoss", "Inflow", "Damage", "disc_area_loss"]
+__all__ = ["ThrustLoss", "Inflow", "Damage", "surface_proximity"]
 
 
-def disc_area_loss(h_over_r: float) -> float:
-    """Thrust share of a propeller whose shaft is ``h_over_r`` radii under the surface.
+def surface_proximity(h_over_r: float) -> float:
+    """Thrust share of a submerged propeller whose hub is ``h_over_r`` radii under a free surface.
 
-    Minsaas, Thon and Kauczynski (1983, *Estimation of required thrust in waves*, as used by
-    Smogeli 2006, *Control of Marine Propellers*, PhD thesis NTNU, sec. 2.4): ``1 - 0.675 (1 -
-    0.769 h/R)^1.258`` for ``h/R < 1.3``, 1 below; clipped at 0 above the surface.
+    Cheeseman and Bennett's image method (1955, *The effect of the ground on a helicopter
+    rotor in forward flight*, ARC R&M 3021) with the image of a free surface: the slipstream of
+    a propeller is fast against the surface's waves (Froude number ``U / sqrt(g h)`` of order 3),
+    so the surface holds the pressure (``phi = 0``, Faltinsen 1990, *Sea Loads on Ships and
+    Offshore Structures*, ch. 2) and its image sink has the sign opposite to a ground's: where
+    the ground gives ``1 / (1 - (R / 4h)^2)``, the surface gives ``1 / (1 + (R / 4h)^2)``. Held at
+    its value for ``h = R / 2`` closer to the surface, where the disc emerges (that is where the
+    propeller changes medium, not this effect).
     """
-    if h_over_r >= 1.3:
-        return 1.0
-    x = 1.0 - 0.769 * h_over_r
-    return max(0.0, 1.0 - 0.675 * x ** 1.258)
+    h = max(h_over_r, 0.5)
+    return 1.0 / (1.0 + (0.25 / h) ** 2)
 
 
 @dataclass(frozen=True)
 class ThrustLoss:
-    """``surface_thrust_loss``: loss of effective disc area near the surface, and ventilation.
+    """``surface_thrust_loss``: a wet propeller close under the surface, and the air it draws in.
 
     While a propeller is wet (its share of water coefficients ``ctx.wet[i]``), its water thrust
-    and torque are multiplied by ``disc_area_loss(h_i / R) (1 - lam a_i)``. ``h_i`` is its hub
-    depth, ``R`` the propeller radius, ``a_i`` the air fraction around it (a state): air drawn
-    down the blades while it is shallower than ``h_vent R`` fills it in ``tau_in``; deeper, the
-    air is washed out in ``tau_out``; in air ``a_i`` tends to 1, so a propeller enters the water
-    ventilated. A fully ventilated propeller keeps ``1 - lam`` of its thrust (Koushan 2006,
-    *Dynamics of ventilated propeller blade loading on thrusters*, WMTC; Smogeli 2006, sec. 2.4:
-    losses of 50-80 % with a hysteresis between inception and wash-out).
+    and torque are multiplied by ``surface_proximity(h_i / R) (1 - lam a_i)``. ``h_i`` is its hub
+    depth, ``R`` the propeller radius, ``a_i`` the air fraction around it (a state): while the
+    propeller is shallower than ``h_vent R`` it draws air down from the surface along its blades
+    (ventilation inception), filling in ``tau_in``; deeper, the air is washed out in
+    ``tau_out``; in air ``a_i`` tends to 1, so a propeller enters the water ventilated. A fully
+    ventilated propeller keeps ``1 - lam`` of its thrust (Koushan 2006, *Dynamics of ventilated
+    propeller blade loading on thrusters*, WMTC; Smogeli 2006, *Control of Marine Propellers*,
+    PhD thesis NTNU, sec. 2.4: losses of 50-80 % once ventilated, recovering more slowly than
+    they start; Kozlowska, Steen and Koushan 2009, SMP'09).
     """
 
     lam: float = 0.5
@@ -56,7 +61,7 @@ class ThrustLoss:
         R = SHAPE.prop_radius
         out = []
         for i in range(4):
-            out.append(disc_area_loss(ctx.hub_depths[i] / R) * (1.0 - self.lam * ctx.air[i]))
+            out.append(surface_proximity(ctx.hub_depths[i] / R) * (1.0 - self.lam * ctx.air[i]))
         return out
 
     def air_rates(self, ctx) -> list[float]:

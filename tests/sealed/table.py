@@ -80,8 +80,12 @@ def run_case(c: Case, seed: int, directory: Path) -> Row:
                judge(c.expected, o), time.perf_counter() - t0, o.message)
 
 
-_COLS = (("case", 44), ("expected", 30), ("verdict", 16), ("causes", 30), ("shrink", 6), ("dependence", 28),
-         ("judgement", 9))
+_HEAD = ("case", "expected", "verdict", "causes", "shrink", "dependence", "judgement")
+
+
+def _widths(cases) -> tuple[int, ...]:
+    """Column widths for the cases to print."""
+    return (max(len(c.name) for c in cases), max(len(c.expected_text) for c in cases), 16, 40, 6, 28, 9)
 
 
 def _cells(r: Row) -> list[str]:
@@ -89,9 +93,9 @@ def _cells(r: Row) -> list[str]:
     return [r.case, r.expected, r.verdict, r.causes, shrink, r.dependence, r.judgement]
 
 
-def format_row(r: Row) -> str:
+def format_row(r: Row, widths=(44, 30, 16, 40, 6, 28, 9)) -> str:
     """The row as fixed-width text."""
-    return " ".join(f"{v:<{w}}" for v, (_, w) in zip(_cells(r), _COLS))
+    return " ".join(f"{v:<{w}}" for v, w in zip(_cells(r), widths)).rstrip()
 
 
 def summary(rows: list[Row]) -> dict:
@@ -154,12 +158,13 @@ def main(argv: list[str] | None = None) -> int:
         directory = args.out or Path(stack.enter_context(tempfile.TemporaryDirectory(prefix="sealed-")))
         directory.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
-        print(" ".join(f"{n:<{w}}" for n, w in _COLS), flush=True)
+        widths = _widths(cases)
+        print(" ".join(f"{n:<{w}}" for n, w in zip(_HEAD, widths)).rstrip(), flush=True)
         rows = []
         for c in cases:
             r = run_case(c, args.seed, directory)
             rows.append(r)
-            print(format_row(r), flush=True)
+            print(format_row(r, widths), flush=True)
         seconds = time.perf_counter() - t0
     print(summary_line(rows))
     print(f"{len(rows)} cases in {seconds:.0f} s")

@@ -15,7 +15,7 @@ import pytest
 from tests.sealed import rigid
 from tests.sealed.actuators import Motors, Servo
 from tests.sealed.excitation import Excitation, manoeuvre_train, sequences
-from tests.sealed.propellers import disc_area_loss
+from tests.sealed.propellers import surface_proximity
 from tests.sealed.surface import ClingBand, DiscImmersion, ShallowSwitch, next_medium, segment_fraction
 from tests.sealed.vehicle import SHAPE, TABLE_I, table, water_density
 from tests.sealed.water import cap_fraction
@@ -105,12 +105,13 @@ def test_cap_fraction_is_a_spherical_cap():
         assert cap_fraction(x)[0] == pytest.approx(np.trapezoid(area, s) / (4 / 3 * np.pi), rel=1e-6)
 
 
-def test_disc_area_loss_follows_its_fit():
-    assert disc_area_loss(0.0) == pytest.approx(0.325)
-    assert disc_area_loss(1.3) == 1.0 and disc_area_loss(3.0) == 1.0
-    assert disc_area_loss(-2.0) == 0.0
-    xs = np.linspace(-1.5, 1.3, 50)
-    assert np.all(np.diff([disc_area_loss(x) for x in xs]) >= 0)
+def test_surface_proximity_is_the_free_surface_image():
+    # the image of a pressure-release surface: no loss deep down, 1/17 of the thrust at one radius
+    assert surface_proximity(1.0) == pytest.approx(16 / 17)
+    assert surface_proximity(20.0) == pytest.approx(1.0, abs=2e-4)
+    assert surface_proximity(0.0) == surface_proximity(0.5) == pytest.approx(0.8)
+    xs = np.linspace(0.0, 5.0, 60)
+    assert np.all(np.diff([surface_proximity(x) for x in xs]) >= 0)
 
 
 class _Ctx:
