@@ -65,9 +65,10 @@ class Battery:
     ``q' = I``. The current is the rotors' shaft power by momentum theory with a figure of
     merit, ``P_i = T_i^1.5 / (FM sqrt(2 rho A))`` (Leishman 2006, ch. 2), over the drive
     efficiency, plus the avionics, at the open-circuit voltage: a 3S 450-mAh pack, aged
-    (``R_0`` 25 mOhm per cell), 90 % charged. Hover draws about 12 A: the voltage sags 0.9 V
-    and falls 0.1 V per 10 s of hover; under water the rotors draw almost nothing and the
-    voltage recovers above ``V_ref``.
+    (``R_0`` 25 mOhm per cell), 90 % charged. Hover draws 11 A: the voltage sags 0.83 V and
+    falls 0.15 V per 10 s of hover (the speeds, and the thrust twice as much, by 1.3 % per
+    10 s); under water the rotors draw almost nothing and the voltage recovers above ``V_ref``
+    (the speeds run 5-7 % high).
     """
 
     cells: int = 3
