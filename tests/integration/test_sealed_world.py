@@ -6,10 +6,10 @@ Two independent computations of the paper's model must agree:
   and the plant's mass matrix equals the model's ``mass_matrix`` (1e-12);
 - released with fixed commands, the sealed plant (RK4, 10 ms) and the model's ``rhs_euler``
   (DOP853, rtol 1e-11) agree to 1e-6 on every output over 3 s, in air and in water at two
-  tilts (measured: below 1e-7);
+  tilts (measured: 8e-8);
 - flown closed loop by the project's controller without excitation, the sealed world and the
   project's own simulator (``analysis.mission.flight.fly``) agree to 1e-5 over the first 25 s
-  (air, the plunge through the surface, the dive; measured: 5e-7 over the whole 100 s).
+  (air, the plunge through the surface, the dive; measured: 2.3e-7 over the whole 100 s).
 
 The sealed world only measures: no test here or anywhere asserts what the diagnosis says of it.
 """
