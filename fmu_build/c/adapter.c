@@ -244,6 +244,7 @@ double model_get_real(Model *m, const VarInfo *v, int k) {
 
 int model_get_integer(Model *m, const VarInfo *v) {
     switch (v->kind) {
+    case KIND_INPUT: return (int)m->d.u[v->index];
     case KIND_MEDIUM: (void)model_states(m); return m->d.medium;
     case KIND_N_SWITCH: return m->d.n_switch;
     case KIND_VARIANT: return model_variant(m);
@@ -276,6 +277,16 @@ void model_set_real(Model *m, const VarInfo *v, int k, double value) {
     if (m->d.from_start) m->ok_x = 0;
     m->ok_xdot = m->ok_y = m->ok_ind = m->ok_pre = 0;
     if (v->kind == KIND_PARAM) m->ok_variant = 0;
+}
+
+void model_set_integer(Model *m, const VarInfo *v, int value) {
+    model_set_real(m, v, 0, (double)value); /* an Integer input is stored in u as a whole number */
+}
+
+int model_check_parameters(Model *m, char *why, size_t size) {
+    (void)m; /* every parameter is checked on its own when it is set (domain, bounds) */
+    if (size > 0) why[0] = '\0';
+    return 0;
 }
 
 void model_jvp(Model *m, const double *dx, const double *du, double *dxdot, double *dy) {

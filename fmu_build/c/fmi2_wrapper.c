@@ -151,6 +151,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         log_callbacks(functions, instanceName, why);
         return NULL;
     }
+    if (fmuType == fmi2ModelExchange && !MODEL_HAS_MODEL_EXCHANGE) {
+        log_callbacks(functions, instanceName, "fmi2Instantiate: this FMU provides co-simulation only: expected "
+                      "fmuType fmi2CoSimulation (1)");
+        return NULL;
+    }
     if (fmu_instantiate_problem("fmi2Instantiate", instanceName, fmuGUID, why, sizeof why)) {
         log_callbacks(functions, instanceName, why);
         return NULL;

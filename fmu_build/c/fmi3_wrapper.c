@@ -28,6 +28,11 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3LogMessageCallback logMessage) {
     (void)resourcePath; /* the FMU needs no resources */
     (void)visible;
+    if (!MODEL_HAS_MODEL_EXCHANGE) {
+        fmi3_log_early(instanceEnvironment, logMessage, "fmi3InstantiateModelExchange: this FMU provides "
+                       "co-simulation only: use fmi3InstantiateCoSimulation");
+        return NULL;
+    }
     return fmi3_create("fmi3InstantiateModelExchange", FMU_ME, instanceName, instantiationToken, loggingOn,
                        instanceEnvironment, logMessage);
 }

@@ -75,7 +75,9 @@ FmuStatus fmu_setup(FmuInstance *in, const FmuCall *f, int tolerance_defined, do
 
 FmuStatus fmu_exit_initialization(FmuInstance *in, const FmuCall *f, int next) {
     const double *xdot;
+    char why[512];
     int i;
+    if (model_check_parameters(&in->model, why, sizeof why)) return fmu_fail(in, "%s: %s", f->name, why);
     model_finish_initialization(&in->model);
     xdot = model_derivatives(&in->model);
     for (i = 0; i < MODEL_NX; i++)

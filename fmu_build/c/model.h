@@ -47,6 +47,12 @@ typedef struct {
 
 #include "model_vars.h" /* generated: sizes, GUID, solver setting indices */
 
+/* A model without model exchange (a sampled controller: co-simulation only) says so in its
+ * model_vars.h; the plant's has both interfaces. */
+#ifndef MODEL_HAS_MODEL_EXCHANGE
+#define MODEL_HAS_MODEL_EXCHANGE 1
+#endif
+
 /* Everything that determines the future of an instance: plain values, no pointers, so an
  * FMU state is a copy of it and its serialisation is field by field. */
 typedef struct {
@@ -96,6 +102,11 @@ void model_invalidate(Model *m);
 double model_get_real(Model *m, const VarInfo *v, int k);
 int model_get_integer(Model *m, const VarInfo *v);
 void model_set_real(Model *m, const VarInfo *v, int k, double value);
+/* An Integer input (a sampled model's medium); the caller has checked its bounds. */
+void model_set_integer(Model *m, const VarInfo *v, int value);
+/* 1 if the parameters cannot be used together (a reason naming the parameter written into
+ * why), else 0; checked at the end of initialisation. */
+int model_check_parameters(Model *m, char *why, size_t size);
 
 /* End of initialisation: the states stop following the start values. */
 void model_finish_initialization(Model *m);

@@ -198,11 +198,19 @@ FmuStatus fmu_set_real(FmuInstance *in, const FmuCall *f, const unsigned int vr[
 FmuStatus fmu_set_integer(FmuInstance *in, const FmuCall *f, const unsigned int vr[], size_t nvr, const int value[]) {
     const VarInfo *v;
     const char *why;
+    size_t i;
     if (nvr == 0) return FMU_OK;
     if (fmu_null(in, f, "vr", vr) || fmu_null(in, f, "value", value)) return FMU_ERROR;
-    if (!(v = fmu_lookup(in, f, TYPE_INTEGER, vr[0]))) return FMU_ERROR;
-    /* the Integer variables are all computed by the FMU (medium, n_switch) */
-    why = not_settable(in, v);
-    return fmu_fail(in, "%s: cannot set '%s' (vr %u): %s", f->name, v->name, vr[0],
-                    why ? why : "the FMU has no settable Integer variables");
+    for (i = 0; i < nvr; i++) { /* all or nothing: every value checked before any is stored */
+        if (!(v = fmu_lookup(in, f, TYPE_INTEGER, vr[i]))) return FMU_ERROR;
+        why = not_settable(in, v);
+        if (why || v->causality != CAUS_INPUT) /* the Integer variables but inputs are computed by the FMU */
+            return fmu_fail(in, "%s: cannot set '%s' (vr %u): %s", f->name, v->name, vr[i],
+                            why ? why : "the FMU has no settable Integer variables");
+        if ((v->has_min && value[i] < (int)v->min) || (v->has_max && value[i] > (int)v->max))
+            return fmu_fail(in, "%s: '%s' (vr %u): expected a value in [%d, %d] but got %d", f->name, v->name,
+                            vr[i], (int)v->min, (int)v->max, value[i]);
+    }
+    for (i = 0; i < nvr; i++) model_set_integer(&in->model, model_find(TYPE_INTEGER, vr[i]), value[i]);
+    return FMU_OK;
 }
