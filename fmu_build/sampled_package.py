@@ -64,6 +64,17 @@ def _dependencies(spec: SampledSpec) -> tuple[list[list[int]], list[list[int]]]:
     return rows(u), rows(p)
 
 
+def _scalar_variable(v: Variable, idx: dict, table) -> ET.Element:
+    """The FMI 2.0 ScalarVariable of :func:`fmu_build.describe._scalar_variable`, an Integer's
+    bounds written as integers."""
+    sv = describe._scalar_variable(v, idx, table)
+    if v.type == "Integer":
+        for key in ("min", "max"):
+            if key in sv[0].attrib:
+                sv[0].set(key, str(int(float(sv[0].get(key)))))
+    return sv
+
+
 def _fmi3_rows(spec: SampledSpec) -> tuple[Variable, ...]:
     """The FMI 3.0 variables: an array of outputs has no start (its elements are calculated)."""
     rows = fmi3_variables(spec.table, 0)
@@ -90,7 +101,7 @@ def model_description(spec: SampledSpec, sources: Sequence[str], guid: str, fmi_
         mv = ET.SubElement(root, "ModelVariables")
         for i, v in enumerate(t.variables):
             mv.append(ET.Comment(f" index {i + 1} "))
-            mv.append(describe._scalar_variable(v, idx, t))
+            mv.append(_scalar_variable(v, idx, t))
         u_ref = {v.index: idx[v.name] for v in t.of_kind("input")}
         p_ref = {v.index: idx[v.name] for v in t.of_kind("param")}
         structure = ET.SubElement(root, "ModelStructure")

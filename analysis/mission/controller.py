@@ -9,6 +9,7 @@ units acts along the body z axis with the sign of sin(beta). Motor speeds are ke
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -144,6 +145,14 @@ class Controller:
         self._wet_last = None
         self._beta = None
         self._mirror_since = -math.inf
+
+    def fork(self) -> "Controller":
+        """An independent copy with this controller's memory (sharing its caches, which hold
+        only functions of the parameters): call it to see the command at a point without
+        changing this controller, as an FMU's outputs show it between two steps."""
+        twin = copy.copy(self)
+        twin._integral = self._integral.copy()
+        return twin
 
     def _plant_at(self, beta: float, medium: int):
         """Row coefficients of B_k, mass matrix and dz at ``beta`` (cached on a 1e-6 rad grid)."""
