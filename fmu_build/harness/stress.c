@@ -374,7 +374,8 @@ static int run_random(long n, unsigned long long seed) {
 static int run_cycles(long n) {
     long i;
     for (i = 0; i < n; i++) {
-        fmi2Type type = (i % 2) ? fmi2ModelExchange : fmi2CoSimulation;
+        /* both interfaces in turn (a co-simulation-only FMU: co-simulation each time) */
+        fmi2Type type = (i % 2 && MODEL_HAS_MODEL_EXCHANGE) ? fmi2ModelExchange : fmi2CoSimulation;
         fmi2Component c = instantiate(type, 0);
         fmi2FMUstate state = NULL, copy = NULL;
         fmi2Byte *bytes;
