@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FmuFlight", "fly_fmu", "write_csv", "plot", "register", "OUTPUTS"]
+__all__ = ["FmuFlight", "fly_fmu", "fly_container", "write_csv", "plot", "register", "OUTPUTS"]
 
 OUTPUTS = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 COMMANDS = ("omega1", "omega2", "omega3", "omega4", "beta")
@@ -146,6 +146,25 @@ def fly_fmu(fmu, mission=None, controller=None, dt: float = 0.01, duration: floa
     return FmuFlight(t, y, medium, commands, n_rhs, n_switch, switches)
 
 
+def fly_container(fmu, dt: float = 0.01, duration: float | None = None) -> FmuFlight:
+    """Fly the closed-loop container FMU (``alioth build-fmu --mission``: plant and pilot in
+    one FMU) with ``fmpy.simulate_fmu``, sampled at every communication step ``dt``.
+
+    Its outputs are the plant's outputs and medium and the pilot's commands (``n_rhs`` is not
+    one of them: 0 here).
+    """
+    from fmpy import read_model_description, simulate_fmu
+
+    md = read_model_description(str(fmu))
+    duration = float(md.defaultExperiment.stopTime) if duration is None else duration
+    r = simulate_fmu(str(fmu), stop_time=duration, step_size=dt, output_interval=dt)
+    medium = np.asarray(r["medium"], dtype=int)
+    switches = [float(r["time"][k]) for k in range(1, len(r)) if medium[k] != medium[k - 1]]
+    return FmuFlight(np.asarray(r["time"]), np.stack([r[n] for n in OUTPUTS], axis=1), medium,
+                     np.stack([r[n] for n in ("omega[1]", "omega[2]", "omega[3]", "omega[4]", "beta")], axis=1),
+                     0.0, len(switches), switches)
+
+
 def write_csv(flight: FmuFlight, path: str | Path) -> Path:
     """The flight as a flight log (CONTRACTS columns and ``medium``)."""
     path = Path(path)
@@ -232,19 +251,46 @@ def _run(args) -> int:
     from ..cli import CliError
 
     fmu = Path(args.fmu)
-    if not fmu.exists():
-        raise CliError(f"--fmu {fmu}: no such file (build it with: alioth build-fmu -o {fmu})")
     if not (args.dt > 0.0):
         raise CliError(f"--dt must be > 0 but was {args.dt}")
     out = Path(args.out)
+    if args.container:
+        out.mkdir(parents=True, exist_ok=True)
+        return _check_container(Path(args.container), args, out)
+    if not fmu.exists():
+        raise CliError(f"--fmu {fmu}: no such file (build it with: alioth build-fmu -o {fmu})")
     out.mkdir(parents=True, exist_ok=True)
     flight = fly_fmu(fmu, dt=args.dt, duration=args.duration)
     csv_path = write_csv(flight, out / "mission.csv")
     pngs = plot(flight, out)
-    media = " -> ".join(MEDIA[int(m)] for k, m in enumerate(flight.medium) if k == 0 or m != flight.medium[k - 1])
+    media = " -> ".join(_media(flight))
     print(f"flew {flight.t[-1]:.1f} s through {fmu} in {len(flight.t) - 1} steps of {args.dt} s: {media}")
     print(f"FMU right-hand side evaluations: {flight.n_rhs:.0f}; wrote {csv_path} and {len(pngs)} plots in {out}")
     return 0
+
+
+def _media(flight) -> list[str]:
+    return [MEDIA[int(m)] for k, m in enumerate(flight.medium) if k == 0 or m != flight.medium[k - 1]]
+
+
+def _check_container(path: Path, args, out: Path) -> int:
+    """``--container``: fly the closed-loop container FMU once with fmpy, as a check: exit 1
+    unless the flight crosses the media down and up and comes home (within 0.3 m)."""
+    from ..cli import CliError
+
+    if not path.exists():
+        raise CliError(f"--container {path}: no such file (build it with: alioth build-fmu --mission)")
+    flight = fly_container(path, dt=args.dt, duration=args.duration)
+    csv_path = write_csv(flight, out / "mission_container.csv")
+    media = _media(flight)
+    home = float(np.linalg.norm(flight.y[-1, :3] - flight.y[0, :3]))
+    print(f"flew {flight.t[-1]:.1f} s through {path} (plant and pilot in one FMU) in {len(flight.t) - 1} steps of "
+          f"{args.dt} s: {' -> '.join(media)}; {home:.3f} m from the start at the end; wrote {csv_path}")
+    ok = media == ["air", "transition", "water", "transition", "air"] and home < 0.3
+    if not ok:
+        print(f"alioth mission: check failed: expected air -> transition -> water -> transition -> air and the end "
+              f"within 0.3 m of the start")
+    return 0 if ok else 1
 
 
 def register(sub, name: str) -> None:
@@ -254,4 +300,6 @@ def register(sub, name: str) -> None:
     p.add_argument("--out", default="out", help="output folder (default out)")
     p.add_argument("--dt", type=float, default=0.01, help="communication step, s (default 0.01)")
     p.add_argument("--duration", type=float, default=None, help="flight time, s (default: the whole mission)")
+    p.add_argument("--container", default=None, metavar="FMU",
+                   help="instead, fly the closed-loop container FMU (alioth build-fmu --mission) once, as a check")
     p.set_defaults(func=_run)

@@ -165,3 +165,25 @@ def test_ssp_with_fmpy_equals_its_master_with_the_python_controller(system, miss
     # the one-step command lag of this master, against alioth mission
     lag = np.max(np.abs(y[:, :3] - mission_flight.y[1:len(y) + 1, :3]))
     assert 1e-4 < lag < JACOBI_VS_MISSION, lag
+
+
+def test_alioth_mission_checks_the_container(system, tmp_path):
+    alioth = Path(sys.executable).with_name("alioth")
+    proc = subprocess.run([str(alioth), "mission", "--container", str(system["container"]), "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "air -> transition -> water -> transition -> air" in proc.stdout
+    assert (tmp_path / "mission_container.csv").is_file()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--pilot", "--mission"], "--pilot and --mission exclude each other"),
+    (["--mission", "-o", "x.fmu"], "expected a path ending in .ssp"),
+    (["--mission", "--fmi-version", "3"], "FMI 2.0 systems only"),
+    (["--plant-fmu", "p.fmu"], "go with --mission"),
+])
+def test_build_fmu_refuses_bad_combinations(args, message, capsys):
+    from analysis.cli import main
+
+    assert main(["build-fmu", *args]) == 2
+    assert message in capsys.readouterr().out
