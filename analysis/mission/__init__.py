@@ -4,6 +4,7 @@ Modules:
 
 - :mod:`.standard`: the standard 100-s mission (waypoints through air, the surface and water);
 - :mod:`.controller`: the geometric controller with medium-aware allocation that flies it;
+- :mod:`.pilot`: the same controller as CasADi expressions (the source of the pilot FMU);
 - :mod:`.simulate`: the Python simulator (RK4 on the model's compiled CasADi Functions, with the
   medium switch located at the depth crossing);
 - :mod:`.flight`: a closed-loop flight of a controller on that simulator;
