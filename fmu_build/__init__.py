@@ -10,4 +10,11 @@ per FMI version, the model adapter, the co-simulation integrator. ``cli`` is ``a
 build-fmu``; ``docs`` renders the variable tables of ``docs/fmu.md``; ``reference`` and
 ``profile`` are the tools the tests and benchmarks check the FMU with; ``harness/`` and
 ``examples/`` hold the C programs they compile.
+
+A sampled model (a discrete-time controller: the pilot, ``pilot``) takes a parallel path
+through the same machinery: ``sampled`` (its spec, generated C and headers) ->
+``sampled_package`` (its FMI 2.0 / 3.0 modelDescription.xml, compile, zip), with
+``c/sampled_adapter.c`` and ``c/sampled_step.c`` in place of the adapter and the integrator.
+``system`` puts the plant and the pilot together: the SSP 1.0 archive and the container FMU of
+the closed-loop mission.
 """
