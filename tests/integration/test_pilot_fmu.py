@@ -84,6 +84,14 @@ def test_library_exports_only_fmi2_symbols(pilot_dir):
     assert (pilot_dir / "binaries" / "win64" / "MirsAliothPilot.dll").is_file()
 
 
+def test_dll_exports_only_fmi2_functions_and_imports_only_the_c_runtime(windows_tools, pilot_dir):
+    from windows import dll_info
+
+    exports, imports = dll_info(windows_tools, pilot_dir / "binaries" / "win64" / "MirsAliothPilot.dll")
+    assert len(exports) == 44 and all(name.startswith("fmi2") for name in exports)  # the plant's 44
+    assert imports and {i.lower() for i in imports} <= {"kernel32.dll", "msvcrt.dll"}, imports
+
+
 def test_model_exchange_is_refused_naming_the_interface(raw):
     c = raw.f.fmi2Instantiate(b"me", ME, raw.guid.encode(), None, ctypes.byref(raw.callbacks), 0, 0)
     assert not c and "co-simulation only" in raw.last_error()
