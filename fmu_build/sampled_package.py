@@ -26,16 +26,18 @@ from model.variables import Variable
 from model.variables3 import fmi3_variables
 
 from . import describe, describe3
-from .package import C_DIR, BuildReport, _check_version, _headers, _targets, _zip
+from .package import C_DIR, COMMON_UNITS, BuildReport, _check_version, _headers, _targets, _zip
 from .platforms import compile_libraries
 from .sampled import SampledSpec, generate, table_header, vars_header
 
 __all__ = ["SAMPLED_UNITS", "units", "model_description", "write_sources", "build_sampled_fmu"]
 
 _PLACEHOLDER_GUID = "{00000000-0000-0000-0000-000000000000}"
-#: The translation units of a sampled model besides the FMI wrapper's.
-SAMPLED_UNITS = ("calls.c", "logging.c", "lifecycle.c", "values.c", "exchange.c", "stepping.c", "sensitivity.c",
-                 "fmustate.c", "sampled_step.c", "sampled_adapter.c", "casadi_unit.c")
+#: The translation units of a sampled model besides the FMI wrapper's: the plant's shared ones
+#: with the sampled step and adapter in place of the integrator and the plant's adapter.
+_REPLACED = ("cosim.c", "ode.c", "adapter.c", "casadi_unit.c")
+SAMPLED_UNITS = tuple(u for u in COMMON_UNITS if u not in _REPLACED) + ("sampled_step.c", "sampled_adapter.c",
+                                                                          "casadi_unit.c")
 _WRAPPERS = {2: ("fmi2_wrapper.c",), 3: ("fmi3_calls.c", "fmi3_wrapper.c", "fmi3_absent.c")}
 CS2 = {"canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
        "maxOutputDerivativeOrder": "0", "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
