@@ -11,6 +11,7 @@ C function                    arguments -> results                          from
 ``gen_stage_v<j>_m<k>``       x, u, p, w -> xdot                            the rest
 ``gen_rhs_jvp_v<j>``          x, u, p, medium, dx, du, dp -> dxdot          exact forward mode
 ``gen_select``                p -> j                                        ``selector``
+``gen_input_delay``           p -> delay                                    ``input_delay``
 ``gen_outputs``               x, u, p -> y                                  ``outputs``
 ``gen_indicators``            x, p -> ind                                   ``indicators``
 ``gen_next_medium``           medium, x, p -> medium                        ``next_medium``
@@ -107,6 +108,7 @@ def c_functions(spec: ModelSpec) -> list[ca.Function]:
         add(f"rhs_jvp_v{j}", [x, u, p, medium, dx, du, dp], ["x", "u", "p", "medium", "dx", "du", "dp"],
             ca.jtimes(rhs(x, u, p, medium), known, seed), "dxdot")
     add("select", [p], ["p"], spec.select(p), "variant")
+    add("input_delay", [p], ["p"], spec.delay(p), "delay")
     y = spec.outputs(x, u, p)
     add("outputs", [x, u, p], ["x", "u", "p"], y, "y")
     add("indicators", [x, p], ["x", "p"], spec.indicators(x, p), "ind")

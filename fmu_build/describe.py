@@ -5,8 +5,10 @@ One table (:mod:`model.variables`), three renderings that cannot disagree:
 * :func:`model_description` writes ``modelDescription.xml`` (FMI 2.0, both interfaces, units,
   log categories, ModelStructure with dependencies);
 * :func:`vars_header` writes ``model_vars.h`` (sizes, GUID, solver-setting indices, log
-  categories) and :func:`table_header` writes ``model_table.h`` (the variable table as C
-  data, sorted by type and value reference, with defaults and nominals) for the C wrapper.
+  categories, the number of delayed inputs and the name of their delay) and
+  :func:`table_header` writes ``model_table.h`` (the variable table as C data, sorted by type
+  and value reference, with defaults and nominals, and which inputs are delayed) for the C
+  wrapper.
 """
 
 from __future__ import annotations
@@ -274,6 +276,10 @@ def vars_header(spec: ModelSpec, code: GeneratedCode, guid: str, n_vars: int | N
         f"#define MODEL_SZ_IW_ALLOC {max(1, code.work['sz_iw'])}",
         f"#define MODEL_SZ_W_ALLOC {max(1, code.work['sz_w'])}",
         f"#define MODEL_NW_ALLOC {max(1, code.work['nw'])}", "",
+        "/* co-simulation input delay: the number of delayed inputs, and what delays them (for messages) */",
+        f"#define MODEL_ND {len(spec.delayed_inputs)}",
+        f"#define MODEL_ND_ALLOC {max(1, len(spec.delayed_inputs))}",
+        f'#define MODEL_DELAY_NAME "{_delay_name(spec)}"', "",
         "/* solver settings: index into ModelData.set */",
     ]
     for i, st in enumerate(t.settings):
@@ -285,6 +291,11 @@ def vars_header(spec: ModelSpec, code: GeneratedCode, guid: str, n_vars: int | N
     names = ", ".join(f'"{name}"' for name, _ in LOG_CATEGORIES)
     lines += [f"#define MODEL_LOG_CATEGORY_NAMES {{{names}}}", "", "#endif", ""]
     return "\n".join(lines)
+
+
+def _delay_name(spec: ModelSpec) -> str:
+    """The parameter(s) the input delay is named by in the table ("" without a delay)."""
+    return ", ".join(sorted({v.delay for v in spec.table.of_kind("input") if v.delay is not None}))
 
 
 def _count(v: Variable) -> int:
@@ -335,6 +346,9 @@ def table_header(spec: ModelSpec, code: GeneratedCode, variables: Sequence[Varia
     lines.append(_c_array("MODEL_SET_DEFAULT", [st.value for st in t.settings], "MODEL_NSET_ALLOC"))
     lines.append(_c_array("MODEL_U_DEFAULT", [v.start for v in t.of_kind("input")], "MODEL_NU_ALLOC"))
     lines.append(_c_array("MODEL_X_NOMINAL", list(t.nominals), "MODEL_NX_ALLOC"))
+    delayed = ", ".join(str(i) for i in spec.delayed_inputs) or "0"
+    lines.append("/* the inputs co-simulation delays: their indices in u */")
+    lines.append(f"static const int MODEL_DELAYED_INPUTS[MODEL_ND_ALLOC] = {{{delayed}}};")
     lines.append("")
     nv = len(spec.variants)
     for kind in ("rhs", "prep", "stage"):

@@ -34,10 +34,10 @@ C_DIR = Path(__file__).parent / "c"
 CFLAGS = _platforms.CFLAGS + _platforms.PLATFORMS["linux64"].flags
 
 #: The translation units every FMI version shares: the generic machinery (fmu.h), the
-#: integrator, the model adapter and the generated code.
+#: integrator, the history of the delayed inputs, the model adapter and the generated code.
 COMMON_UNITS = ("calls.c", "logging.c", "lifecycle.c", "values.c", "exchange.c", "stepping.c", "sensitivity.c",
-                "fmustate.c", "cosim.c", "ode.c", "adapter.c", "casadi_unit.c")
-COMMON_HEADERS = ("fmu.h", "model.h", "cosim.h", "ode.h")
+                "fmustate.c", "cosim.c", "ode.c", "delay.c", "adapter.c", "casadi_unit.c")
+COMMON_HEADERS = ("fmu.h", "model.h", "cosim.h", "ode.h", "delay.h")
 _WRAPPER_UNITS = {2: ("fmi2_wrapper.c",), 3: ("fmi3_calls.c", "fmi3_wrapper.c", "fmi3_absent.c")}
 _FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                 3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h", "fmi3_calls.h")}

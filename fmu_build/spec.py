@@ -19,6 +19,8 @@ Function            signature                                 what
                                                               equal to it where selected
 ``selector``        p -> j                                    which variant the parameters
                                                               call for
+``input_delay``     p -> delay                                by how much co-simulation
+                                                              delays the delayed inputs (s)
 ==================  ========================================  ==============================
 
 Variants: the FMU integrates (and differentiates) ``variants[selector(p)]``, re-selected
@@ -26,6 +28,13 @@ whenever a parameter changes. The standard FMU (:func:`default_spec`) has two: t
 model embedded in the plant's 18 states (its 13 derivatives and 5 zeros), chosen while every
 unmodelled effect is off, and the full truth plant of :mod:`model.effects`. The C code knows
 only "variant j": no effect names.
+
+Input delay: a pure delay is not a term of the right-hand side, so it is not in ``rhs``. The
+table's delayed inputs (rows with :attr:`~model.variables.Variable.delay`, from the
+``delayed_inputs`` of :func:`build_spec`) reach the plant ``input_delay(p)`` seconds after they
+are set: the co-simulation wrapper keeps a history of them (``docs/fmu.md``, "The command
+delay"). The standard FMU delays the commands (motor speeds, tilt) by ``delay_s``
+(``command_delay``). The C code knows only "these inputs, by this delay".
 """
 
 from __future__ import annotations
@@ -38,7 +47,8 @@ import numpy as np
 
 from model import effects, functions, parameters, system
 from model.frames import euler_to_quat
-from model.variables import DEFAULT_STARTS, LAG_INPUTS, SIGNALS, START_OPTIONS, StartOption, VariableTable, build_table
+from model.variables import (DEFAULT_STARTS, DELAYED_INPUTS, LAG_INPUTS, SIGNALS, START_OPTIONS, StartOption,
+                             VariableTable, build_table)
 
 __all__ = ["ModelSpec", "SpecError", "build_spec", "default_spec", "paper_spec", "plant_spec",
            "euler_initial_state", "used_parameters", "default_selector"]
@@ -69,6 +79,9 @@ class ModelSpec:
         selector picks it (empty: ``rhs`` alone). See :attr:`variants`.
     selector : casadi.Function or None
         ``p -> j``, the index of the variant to integrate (None: always 0).
+    input_delay : casadi.Function or None
+        ``p -> delay`` (s), by which co-simulation delays the table's delayed inputs (None:
+        no input is delayed). See :attr:`delayed_inputs`.
     """
 
     identifier: str
@@ -82,6 +95,7 @@ class ModelSpec:
     n_media: int = 3
     rhs_variants: tuple = ()
     selector: ca.Function | None = None
+    input_delay: ca.Function | None = None
 
     @property
     def variants(self) -> tuple:
@@ -95,6 +109,19 @@ class ModelSpec:
             return self.selector
         p = ca.SX.sym("p", self.rhs.size1_in(2))
         return ca.Function("selector", [p], [ca.SX(0)], ["p"], ["variant"])
+
+    @property
+    def delay(self) -> ca.Function:
+        """``p -> delay`` (a constant 0 without an input delay)."""
+        if self.input_delay is not None:
+            return self.input_delay
+        p = ca.SX.sym("p", self.rhs.size1_in(2))
+        return ca.Function("input_delay", [p], [ca.SX(0)], ["p"], ["delay"])
+
+    @property
+    def delayed_inputs(self) -> tuple[int, ...]:
+        """Indices in ``u`` of the inputs co-simulation delays (the table's rows with a delay)."""
+        return tuple(v.index for v in self.table.of_kind("input") if v.delay is not None)
 
     @property
     def sizes(self) -> dict[str, int]:
@@ -139,6 +166,7 @@ class ModelSpec:
             "next_medium": (self.next_medium, [1, n["nx"], n["np"]], [1]),
             "initial_state": (self.initial_state, [n["ns"], n["np"], n["nu"]], [n["nx"]]),
             "selector": (self.select, [n["np"]], [1]),
+            "input_delay": (self.delay, [n["np"]], [1]),
         }
         for j, f in enumerate(self.variants):
             sigs[f"variants[{j}]"] = (f, [n["nx"], n["nu"], n["np"], 1], [n["nx"]])
@@ -153,8 +181,30 @@ class ModelSpec:
         for v in t.of_kind("output"):
             if v.state is not None and not ca.is_equal(y[v.index], x[v.state]):
                 raise SpecError(f"output {v.name!r} is declared to be state {v.state} but outputs() computes it otherwise")
+        self._check_delay(y, sym["u"], sym["p"])
         self._check_variants()
         return self
+
+    def _check_delay(self, y: ca.SX, u: ca.SX, p: ca.SX) -> None:
+        """Delayed inputs and ``input_delay`` go together; the delay depends only on the
+        parameters the table names; no output depends on a delayed input (the wrapper
+        evaluates the outputs with the inputs as set, so a direct feedthrough would not be
+        delayed)."""
+        delayed = self.delayed_inputs
+        if bool(delayed) != (self.input_delay is not None):
+            raise SpecError("the table delays inputs but the spec has no input_delay Function" if delayed else
+                            "the spec has an input_delay Function but the table delays no input")
+        if not delayed:
+            return
+        named = {v.delay for v in self.table.of_kind("input") if v.delay is not None}
+        uses = {self.table.params[j] for j in used_parameters([self.input_delay], self.sizes["np"])}
+        if not uses <= named:
+            raise SpecError(f"input_delay depends on {sorted(uses - named)}, which the table does not name as the "
+                            f"delay of its inputs ({sorted(named)})")
+        feed = ca.jacobian_sparsity(y, u[list(delayed)])
+        if feed.nnz():
+            out = self.table.of_kind("output")[int(feed.get_triplet()[0][0])].name
+            raise SpecError(f"output {out!r} depends on a delayed input: the FMU would not delay that feedthrough")
 
     def _check_variants(self, n_points: int = 4, seed: int = 0) -> None:
         """At the default parameters, perturbed in the parameters the selected variant uses
@@ -276,16 +326,27 @@ def build_spec(identifier: str, description: str, *, rhs: ca.Function, outputs: 
                indicators: ca.Function, next_medium: ca.Function, initial_state: ca.Function,
                states, inputs, output_names, starts, params=parameters.TABLE, signals=SIGNALS,
                n_media: int = 3, variants: Sequence[ca.Function] = (), selector: ca.Function | None = None,
-               start_options: Sequence[StartOption] = ()) -> ModelSpec:
+               start_options: Sequence[StartOption] = (), delayed_inputs: Mapping[str, str] | None = None) -> ModelSpec:
     """A spec from Functions in the normalised signatures, all taking the full parameter
     vector of ``params``.
 
     Only the parameters the Functions use become FMU parameters: the others are fixed at their
     table values (e.g. the unmodelled effects' parameters, whose defaults switch them off, in
     a model without the effects). Sizes come from the Functions; the table from the names.
-    ``variants`` and ``selector`` (optional) as in :class:`ModelSpec`.
+    ``variants`` and ``selector`` (optional) as in :class:`ModelSpec`. ``delayed_inputs``
+    (optional, e.g. :data:`model.variables.DELAYED_INPUTS`): input name -> the parameter by
+    which co-simulation delays it (one parameter for all; it becomes an FMU parameter).
+
+    Raises
+    ------
+    SpecError
+        Delayed inputs named with different delay parameters, or a delay parameter that is not
+        in ``params``; and what :meth:`ModelSpec.check` raises.
     """
+    delayed_inputs = dict(delayed_inputs or {})
+    delay = _input_delay(delayed_inputs, params)
     funcs = [rhs, outputs, indicators, next_medium, initial_state, *variants] + ([selector] if selector else [])
+    funcs += [delay] if delay is not None else []
     keep = used_parameters(funcs, len(params))
     p_small = ca.SX.sym("p", len(keep))
     at = {j: i for i, j in enumerate(keep)}
@@ -300,10 +361,25 @@ def build_spec(identifier: str, description: str, *, rhs: ca.Function, outputs: 
         return ca.Function(f.name(), args, f.call(full), f.name_in(), f.name_out())
 
     table = build_table(states, inputs, output_names, starts, [params[j] for j in keep], signals,
-                        start_options=start_options)
+                        start_options=start_options, delays=delayed_inputs)
     return ModelSpec(identifier, description, table, narrow(rhs), narrow(outputs), narrow(indicators),
                      narrow(next_medium), narrow(initial_state), n_media, tuple(narrow(f) for f in variants),
-                     narrow(selector) if selector is not None else None).check()
+                     narrow(selector) if selector is not None else None,
+                     narrow(delay) if delay is not None else None).check()
+
+
+def _input_delay(delayed_inputs: Mapping[str, str], params: Sequence[parameters.Param]) -> ca.Function | None:
+    """``p -> p[k]`` for the one parameter ``k`` that delays the inputs (None: no delay)."""
+    by = sorted(set(delayed_inputs.values()))
+    if not by:
+        return None
+    if len(by) > 1:
+        raise SpecError(f"the inputs are delayed by {by}: the FMU delays all its delayed inputs by one parameter")
+    names = [row.name for row in params]
+    if by[0] not in names:
+        raise SpecError(f"the inputs are delayed by {by[0]!r}, which is not a parameter")
+    p = ca.SX.sym("p", len(params))
+    return ca.Function("input_delay", [p], [p[names.index(by[0])]], ["p"], ["delay"])
 
 
 def _normalised(rhs: ca.Function, outputs: ca.Function, states) -> dict:
@@ -341,7 +417,8 @@ def default_spec() -> ModelSpec:
     motor and servo lags), every parameter (the effects' switched off by default), depth
     events; two right-hand side variants, the paper's model while every effect is off (fast)
     and the full plant, chosen by :func:`default_selector`. The lag states start at the inputs
-    given at initialisation unless ``lags_start_at_inputs`` is 0."""
+    given at initialisation unless ``lags_start_at_inputs`` is 0. The commands (motor speeds,
+    tilt) reach the plant ``delay_s`` late in co-simulation (``command_delay``)."""
     states = effects.PLANT_STATES
     plant = functions.get("plant_rhs")
     fast = _paper_in_plant_states()
@@ -355,7 +432,7 @@ def default_spec() -> ModelSpec:
                                           follow=LAG_INPUTS, weight=follow_weight),
         states=states, inputs=system.INPUTS, output_names=system.OUTPUTS, starts=DEFAULT_STARTS,
         variants=(fast, plant), selector=default_selector(fast, plant, parameters.TABLE),
-        start_options=START_OPTIONS, **f,
+        start_options=START_OPTIONS, delayed_inputs=DELAYED_INPUTS, **f,
     )
 
 
@@ -375,12 +452,14 @@ def paper_spec(identifier: str = "MirsAliothPaper") -> ModelSpec:
 
 def plant_spec(identifier: str = "MirsAliothPlant") -> ModelSpec:
     """The spec of the truth plant (:mod:`model.effects`) alone, one right-hand side (no
-    variants), the lag states from ``Omega_start[i]``, ``beta_a_start``."""
+    variants), the lag states from ``Omega_start[i]``, ``beta_a_start``, the commands delayed
+    by ``delay_s``."""
     states = effects.PLANT_STATES
     f = _normalised(functions.get("plant_rhs"), functions.get("plant_outputs"), states)
     return build_spec(
         identifier,
         "Mirs-Alioth truth plant: the paper's model with the unmodelled effects of model.effects",
         initial_state=euler_initial_state(states, DEFAULT_STARTS, len(parameters.TABLE)),
-        states=states, inputs=system.INPUTS, output_names=system.OUTPUTS, starts=DEFAULT_STARTS, **f,
+        states=states, inputs=system.INPUTS, output_names=system.OUTPUTS, starts=DEFAULT_STARTS,
+        delayed_inputs=DELAYED_INPUTS, **f,
     )

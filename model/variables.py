@@ -17,6 +17,11 @@ A state whose name is also an output (``x``, ``u``...) is represented by that ou
 (the FMU reports the state itself); states that are not outputs (the quaternion ``qw``..``qz``,
 the actual motor speeds ``Omega[i]`` and tilt ``beta_a`` of the lags) are ``local`` variables.
 Each state ``s`` has a derivative ``der(s)``.
+
+An input may be *delayed*: the co-simulation FMU hands it to the plant late, by the value of a
+parameter (``command_delay``: the commands :data:`DELAYED_INPUTS`, by ``delay_s``). Its row
+names that parameter (:attr:`Variable.delay`); the spec turns it into the FMU's input delay
+(:mod:`fmu_build.spec`).
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ __all__ = [
     "START_OPTIONS",
     "DEFAULT_STARTS",
     "LAG_INPUTS",
+    "DELAYED_INPUTS",
     "DISCRETE_OUTPUTS",
     "KINDS",
     "build_table",
@@ -169,6 +175,9 @@ class Variable:
     shape : tuple of int
         Dimensions of an array variable (FMI 3.0 view only, :mod:`model.variables3`; its
         ``start`` is then a tuple, one value per element); () for a scalar.
+    delay : str or None
+        For an input: the parameter by which the co-simulation FMU delays it (at ``t`` the
+        plant gets the value set at ``t - delay``), or None.
     """
 
     name: str
@@ -191,6 +200,7 @@ class Variable:
     latex: str = ""
     array: str | None = None
     shape: tuple[int, ...] = ()
+    delay: str | None = None
 
 
 @dataclass(frozen=True)
@@ -333,6 +343,12 @@ DEFAULT_STARTS: tuple[str, ...] = system.STATES_EULER + effects.PLANT_STATES[13:
 LAG_INPUTS: Mapping[str, str] = {"Omega1": "omega1", "Omega2": "omega2", "Omega3": "omega3", "Omega4": "omega4",
                                  "beta_a": "beta"}
 
+#: The inputs the co-simulation FMU delays, with the parameter that delays them: the commands
+#: of ``command_delay`` (:mod:`model.effects`), the motor speeds and the tilt; the external
+#: wrench ``tau_ext`` is not a command and is not delayed.
+DELAYED_INPUTS: Mapping[str, str] = {"omega1": "delay_s", "omega2": "delay_s", "omega3": "delay_s",
+                                     "omega4": "delay_s", "beta": "delay_s"}
+
 #: The discrete variables: (kind, name, vr, type, causality, unit, description).
 DISCRETE_OUTPUTS: tuple[tuple[str, str, int, str, str, str, str], ...] = (
     ("medium", "medium", 1601, "Integer", "output", "",
@@ -380,6 +396,7 @@ def build_table(
     signals: Iterable[Signal] = SIGNALS,
     settings: Sequence[Setting] = SOLVER_SETTINGS,
     start_options: Sequence[StartOption] = (),
+    delays: Mapping[str, str] | None = None,
 ) -> VariableTable:
     """Assemble the variable table of a model.
 
@@ -398,6 +415,9 @@ def build_table(
         Metadata of the signals (default :data:`SIGNALS`).
     settings : sequence of Setting
         Solver settings.
+    delays : mapping of str to str, optional
+        Inputs the co-simulation FMU delays (model name -> the parameter giving the delay, s),
+        e.g. :data:`DELAYED_INPUTS`; their rows carry it (:attr:`Variable.delay`) and say so.
 
     Returns
     -------
@@ -406,9 +426,11 @@ def build_table(
     Raises
     ------
     VariableTableError
-        A signal without a metadata row, a duplicate name or a duplicate value reference.
+        A signal without a metadata row, a duplicate name or a duplicate value reference; a
+        delayed input that is not an input, or whose delay is not a parameter in seconds.
     """
     sig = {s.model_name: s for s in signals}
+    delays = _checked_delays(delays or {}, inputs, params)
     state_index = {n: i for i, n in enumerate(states)}
     rows = _param_rows(params)
     for i, n in enumerate(starts):
@@ -428,8 +450,11 @@ def build_table(
                              min=0.0 if st.domain in ("positive", "nonnegative") else None, source="solver"))
     for i, n in enumerate(inputs):
         s = _signal(n, "input", sig)
+        late = delays.get(n)
+        desc = s.description + (f"; co-simulation: the plant receives it {late} later" if late else "")
         rows.append(Variable(s.fmu_name, s.vr, "Real", "input", "continuous", None, s.unit, s.start, s.nominal,
-                             s.description, "input", i, min=s.min, max=s.max, source="model.system", array=s.array))
+                             desc, "input", i, min=s.min, max=s.max, source="model.system", array=s.array,
+                             delay=late))
     for i, n in enumerate(outputs):
         s = _signal(n, "output", sig)
         rows.append(Variable(s.fmu_name, s.vr, "Real", "output", "continuous", "calculated", s.unit, None,
@@ -456,6 +481,19 @@ def build_table(
     return VariableTable(tuple(rows), tuple(states), tuple(inputs), tuple(outputs),
                          tuple(starts) + tuple(o.name for o in start_options),
                          tuple(p.name for p in params), tuple(settings), tuple(nominals))
+
+
+def _checked_delays(delays: Mapping[str, str], inputs: Sequence[str],
+                    params: Sequence[parameters.Param]) -> dict[str, str]:
+    """``delays`` checked: each key an input, each value a parameter in seconds."""
+    units = {p.name: p.unit for p in params}
+    for n, by in delays.items():
+        if n not in inputs:
+            raise VariableTableError(f"{n!r} is listed as a delayed input but is not an input of the model "
+                                     f"(inputs: {', '.join(inputs)})")
+        if units.get(by) != "s":
+            raise VariableTableError(f"input {n!r} is delayed by {by!r}, which is not a parameter in s of the table")
+    return dict(delays)
 
 
 def _start_name(fmu_name: str) -> str:
@@ -493,5 +531,7 @@ def _check_unique(rows: Sequence[Variable]) -> None:
 
 def default_table() -> VariableTable:
     """The variable table of the standard FMU (``MirsAlioth``): the plant's 18 states
-    (quaternion form, motor and servo lags), every parameter, the lags' start options."""
-    return build_table(states=effects.PLANT_STATES, starts=DEFAULT_STARTS, start_options=START_OPTIONS)
+    (quaternion form, motor and servo lags), every parameter, the lags' start options, the
+    commands delayed by ``delay_s``."""
+    return build_table(states=effects.PLANT_STATES, starts=DEFAULT_STARTS, start_options=START_OPTIONS,
+                       delays=DELAYED_INPUTS)

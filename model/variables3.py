@@ -80,11 +80,11 @@ def _merge(name: str, elements: Sequence[Variable]) -> Variable:
     for k, v in enumerate(elements):
         if v.name != f"{name}[{k + 1}]":
             raise VariableTableError(f"array {name!r}: element {k + 1} is {v.name!r}; expected {name}[{k + 1}]")
-        same = (v.type, v.causality, v.variability, v.kind, v.min, v.max, v.nominal, v.domain, v.initial)
+        same = (v.type, v.causality, v.variability, v.kind, v.min, v.max, v.nominal, v.domain, v.initial, v.delay)
         if same != (first.type, first.causality, first.variability, first.kind, first.min, first.max, first.nominal,
-                    first.domain, first.initial):
+                    first.domain, first.initial, first.delay):
             raise VariableTableError(f"array {name!r}: {v.name!r} differs from {first.name!r} in type, causality, "
-                                     "variability, bounds or nominal")
+                                     "variability, bounds, nominal or delay")
         if v.index != first.index + k or v.state is not None:
             raise VariableTableError(f"array {name!r}: its elements must be consecutive elements of one vector "
                                      "and not states")
@@ -92,7 +92,8 @@ def _merge(name: str, elements: Sequence[Variable]) -> Variable:
             raise VariableTableError(f"array {name!r}: {v.name!r} has unit {v.unit!r} but {first.name!r} has "
                                      f"{first.unit!r}; declare the array with unit=\"\" (no unit) in ARRAYS")
     unit = first.unit if meta.unit is None else meta.unit
-    return dataclasses.replace(first, name=name, description=meta.description, unit=unit, array=None,
+    late = f"; co-simulation: the plant receives them {first.delay} later" if first.delay else ""
+    return dataclasses.replace(first, name=name, description=meta.description + late, unit=unit, array=None,
                                shape=(len(elements),), start=tuple(v.start for v in elements))
 
 

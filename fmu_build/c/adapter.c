@@ -61,7 +61,7 @@ double model_nominal(int state) {
 }
 
 void model_invalidate(Model *m) {
-    m->ok_x = m->ok_xdot = m->ok_y = m->ok_ind = m->ok_pre = m->ok_variant = 0;
+    m->ok_x = m->ok_xdot = m->ok_y = m->ok_ind = m->ok_pre = m->ok_variant = m->ok_delay = 0;
 }
 
 void model_defaults(Model *m) {
@@ -96,6 +96,28 @@ int model_variant(Model *m) {
 
 int model_active_states(Model *m) {
     return ACTIVE_STATES[model_variant(m)];
+}
+
+double model_input_delay(Model *m) {
+    if (!m->ok_delay) {
+        const double *in[1];
+        in[0] = m->d.p;
+        eval(m, gen_input_delay, 1, in, &m->delay);
+        m->ok_delay = 1;
+    }
+    return m->delay;
+}
+
+void model_get_delayed_inputs(const Model *m, double *out) {
+    int i;
+    for (i = 0; i < MODEL_ND; i++) out[i] = m->d.u[MODEL_DELAYED_INPUTS[i]];
+}
+
+void model_set_delayed_inputs(Model *m, const double *values) {
+    int i;
+    for (i = 0; i < MODEL_ND; i++) m->d.u[MODEL_DELAYED_INPUTS[i]] = values[i];
+    if (m->d.from_start) m->ok_x = 0; /* as model_set_real: the initial state may follow the inputs */
+    m->ok_xdot = m->ok_y = m->ok_pre = 0;
 }
 
 int model_next_medium(Model *m, const double *x) {
@@ -275,7 +297,7 @@ void model_set_real(Model *m, const VarInfo *v, int k, double value) {
        follow the start values, the states too */
     if (m->d.from_start) m->ok_x = 0;
     m->ok_xdot = m->ok_y = m->ok_ind = m->ok_pre = 0;
-    if (v->kind == KIND_PARAM) m->ok_variant = 0;
+    if (v->kind == KIND_PARAM) m->ok_variant = m->ok_delay = 0;
 }
 
 void model_jvp(Model *m, const double *dx, const double *du, double *dxdot, double *dy) {

@@ -2,7 +2,8 @@
  * FMU evaluates derivatives and event indicators at the states and time it is given, and
  * applies the switching logic in event mode. The medium is the only discrete state and no
  * continuous state jumps at an event: a master must restart its integrator after every event
- * on its own (the FMU reports valuesOfContinuousStatesChanged = false, as it must). */
+ * on its own (the FMU reports valuesOfContinuousStatesChanged = false, as it must). The inputs
+ * are the master's, taken as they are: an input delay (co-simulation only) is warned about. */
 #include <math.h>
 
 #include "fmu.h"
@@ -15,6 +16,20 @@ void fmu_update_discrete(FmuInstance *in) {
     const int from = in->model.d.medium;
     if (model_update_medium(&in->model)) fmu_log_switch(in, in->model.d.time, from, in->model.d.medium);
     /* the switching logic is idempotent: one iteration reaches the fixed point */
+}
+
+FmuStatus fmu_warn_input_delay(FmuInstance *in, const FmuCall *f) {
+    double delay;
+    if (MODEL_ND == 0 || in->iface != FMU_ME) return FMU_OK;
+    delay = model_input_delay(&in->model);
+    if (!(delay > 0.0)) in->delay_warned = 0.0; /* off: a delay set again is warned about again */
+    if (!(delay > 0.0) || delay == in->delay_warned) return FMU_OK;
+    in->delay_warned = delay;
+    fmu_log(in, FMU_WARNING, LOG_STATUS_WARNING,
+            "%s: %s = %g s asks for an input delay, which model exchange cannot apply (the master integrates and "
+            "owns the inputs): the inputs act at once; delay them in the master, or use co-simulation",
+            f->name, MODEL_DELAY_NAME, delay);
+    return FMU_WARNING;
 }
 
 FmuStatus fmu_set_time(FmuInstance *in, const FmuCall *f, double time) {

@@ -9,11 +9,12 @@
  *   lifecycle.c  instantiation, initialisation, reset
  *   values.c     get and set by value reference (arrays: several elements per reference)
  *   exchange.c   model exchange: time, states, derivatives, event indicators, events
- *   stepping.c   co-simulation: one communication step
+ *   stepping.c   co-simulation: one communication step, the delayed inputs in sub-intervals
  *   sensitivity.c directional derivatives
  *   fmustate.c   FMU states and their serialisation
  *
- * The model adapter (model.h) and the integrator (cosim.h) never see an instance.
+ * The model adapter (model.h), the integrator (cosim.h) and the history of the delayed inputs
+ * (delay.h) never see an instance.
  */
 #ifndef FMU_H
 #define FMU_H
@@ -22,6 +23,7 @@
 
 #include "model.h"
 #include "cosim.h"
+#include "delay.h"
 
 /* Statuses: the values of fmi2Status and fmi3Status (fmi2Pending is never returned). */
 typedef enum { FMU_OK = 0, FMU_WARNING = 1, FMU_DISCARD = 2, FMU_ERROR = 3, FMU_FATAL = 4 } FmuStatus;
@@ -67,7 +69,8 @@ typedef struct FmuInstance FmuInstance;
 /* Delivers a finished message to the importer (the wrapper's: it knows the callback). */
 typedef void (*FmuSink)(FmuInstance *in, FmuStatus status, const char *category, const char *message);
 
-/* An FMU state: plain data, copied in and out of an instance. */
+/* An FMU state: plain data, copied in and out of an instance, and its own copy of the
+ * history of the delayed inputs (a buffer from the instance's allocator). */
 typedef struct {
     unsigned int magic;
     int iface;
@@ -75,6 +78,7 @@ typedef struct {
     int stop_defined;
     double stop_time;
     ModelData d;
+    DelayLine delay;
 } Snapshot;
 
 /* The instance. A wrapper allocates a larger struct that starts with this one (its callbacks
@@ -99,6 +103,8 @@ struct FmuInstance {
                                 GetInteger: masters pass the same lists every step */
     Model model;
     CosimWork cosim;
+    DelayLine delay;          /* co-simulation: the delayed inputs set at the communication points */
+    double delay_warned;      /* model exchange: the input delay last warned about (0: none)   */
     char message[1024];
 };
 
@@ -124,8 +130,8 @@ const char *fmu_interface_name(int iface);
 
 /* logging.c ---------------------------------------------------------------------------------- */
 
-/* Messages with status Discard, Error or Fatal are always sent; others only with logging on
- * and their category enabled. */
+/* Messages with status Warning, Discard, Error or Fatal are always sent; others only with
+ * logging on and their category enabled. */
 void fmu_log(FmuInstance *in, FmuStatus status, int category, const char *fmt, ...) FMU_PRINTF(4, 5);
 int fmu_log_enabled(const FmuInstance *in, int category);
 const char *fmu_category_name(int category);
@@ -177,6 +183,9 @@ typedef enum { VEC_DERIVATIVES, VEC_INDICATORS, VEC_STATES, VEC_NOMINALS } FmuVe
 FmuStatus fmu_get_vector(FmuInstance *in, const FmuCall *f, FmuVector which, const char *arg, const char *size_arg,
                          double out[], size_t n);
 void fmu_log_switch(FmuInstance *in, double t, int from, int to);
+/* Model exchange cannot delay the inputs (the master owns them): FMU_WARNING, logged, when the
+ * parameters ask for an input delay > 0 that was not warned about yet; else FMU_OK. */
+FmuStatus fmu_warn_input_delay(FmuInstance *in, const FmuCall *f);
 
 /* stepping.c --------------------------------------------------------------------------------- */
 

@@ -1,15 +1,19 @@
 /* fmustate.c: FMU states (fmi2GetFMUstate, fmi3GetFMUState...) and their serialisation.
  *
- * A state is a Snapshot: plain values, no pointers. Its serialised form is written field by
- * field (no padding bytes, fixed-size fields), little-endian on every platform the FMU ships
- * for (linux64 and win64 alike, so a state saved by one continues in the other):
+ * A state is a Snapshot: plain values and its own copy of the history of the delayed inputs
+ * (delay.h; a buffer from the instance's allocator, released by fmu_free_state). Its serialised
+ * form is written field by field (no padding bytes, fixed-size fields), little-endian on every
+ * platform the FMU ships for (linux64 and win64 alike, so a state saved by one continues in the
+ * other):
  *
  *   "FMI2STAT" (or "FMI3STAT") | u32 version | u32 byte-order mark | u64 layout hash (of the
- *   GUID) | u32 total size | i32 interface type | the fields | u64 FNV-1a checksum of all before
+ *   GUID) | u32 total size | i32 interface type | the fields | u32 number of delayed commands |
+ *   the commands (time and MODEL_ND values each) | u64 FNV-1a checksum of all before
  *
- * Restoring checks the size, the marker, the version, the byte order, the layout hash, the
- * interface type, the checksum and then every value (finite numbers, a valid medium and
- * calling-sequence state): corrupt or foreign bytes are rejected with an error.
+ * The size therefore depends on the state (its history). Restoring checks the size, the marker,
+ * the version, the byte order, the layout hash, the interface type, the checksum and then every
+ * value (finite numbers, a valid medium and calling-sequence state, commands in time order):
+ * corrupt or foreign bytes are rejected with an error.
  */
 #include <math.h>
 #include <stdint.h>
@@ -17,7 +21,7 @@
 
 #include "fmu.h"
 
-#define FORMAT_VERSION 1u
+#define FORMAT_VERSION 2u
 #define BYTE_ORDER_MARK 0x01020304u
 
 /* "FMI2STAT" or "FMI3STAT": a state of one FMI version's FMU is not one of the other's. */
@@ -73,12 +77,15 @@ static uint64_t layout_hash(void) {
     return fnv1a((const unsigned char *)MODEL_GUID, strlen(MODEL_GUID), 14695981039346656037ull);
 }
 
-static size_t serialized_size(void) {
+static const size_t COMMAND_BYTES = sizeof(double) * DELAY_WIDTH;
+
+/* The size of a state with `commands` delayed commands. */
+static size_t serialized_size(size_t commands) {
     Cursor c = {NULL, NULL, 0};
     Snapshot s;
     memset(&s, 0, sizeof s);
     fields(&c, &s);
-    return HEADER + c.pos + 8;
+    return HEADER + c.pos + 4 + commands * COMMAND_BYTES + 8;
 }
 
 static Snapshot *as_snapshot(FmuInstance *in, const FmuCall *f, void *state) {
@@ -103,8 +110,15 @@ static Snapshot *allocate(FmuInstance *in, const FmuCall *f, void **state) {
         return NULL;
     }
     s->magic = SNAPSHOT_MAGIC;
+    delay_init(&s->delay);
     *state = s;
     return s;
+}
+
+static FmuStatus copy_line(FmuInstance *in, const FmuCall *f, DelayLine *dst, const DelayLine *src) {
+    if (delay_copy(dst, src, in->alloc, in->release) == DELAY_OK) return FMU_OK;
+    return fmu_fail(in, "%s: out of memory for the history of the delayed inputs (%lu commands)", f->name,
+                    (unsigned long)src->n);
 }
 
 FmuStatus fmu_get_state(FmuInstance *in, const FmuCall *f, void **state) {
@@ -116,7 +130,7 @@ FmuStatus fmu_get_state(FmuInstance *in, const FmuCall *f, void **state) {
     s->stop_defined = in->stop_defined;
     s->stop_time = in->stop_time;
     s->d = in->model.d;
-    return FMU_OK;
+    return copy_line(in, f, &s->delay, &in->delay);
 }
 
 FmuStatus fmu_set_state(FmuInstance *in, const FmuCall *f, void *state) {
@@ -125,6 +139,7 @@ FmuStatus fmu_set_state(FmuInstance *in, const FmuCall *f, void *state) {
     if (s->iface != in->iface)
         return fmu_fail(in, "%s: expected a state of a %s instance but it is of a %s one", f->name,
                         fmu_interface_name(in->iface), fmu_interface_name(s->iface));
+    if (copy_line(in, f, &in->delay, &s->delay) != FMU_OK) return FMU_ERROR;
     in->model.d = s->d;
     in->state = s->state;
     in->stop_defined = s->stop_defined;
@@ -139,6 +154,7 @@ FmuStatus fmu_free_state(FmuInstance *in, const FmuCall *f, void **state) {
     if (!*state) return FMU_OK;
     if (!(s = as_snapshot(in, f, *state))) return FMU_ERROR;
     s->magic = 0;
+    delay_free(&s->delay, in->release);
     in->release(s);
     *state = NULL;
     return FMU_OK;
@@ -147,19 +163,20 @@ FmuStatus fmu_free_state(FmuInstance *in, const FmuCall *f, void **state) {
 FmuStatus fmu_serialized_size(FmuInstance *in, const FmuCall *f, void *state, size_t *size) {
     if (fmu_null(in, f, "FMUstate", state) || fmu_null(in, f, "size", size)) return FMU_ERROR;
     if (!as_snapshot(in, f, state)) return FMU_ERROR;
-    *size = serialized_size();
+    *size = serialized_size(((Snapshot *)state)->delay.n);
     return FMU_OK;
 }
 
 FmuStatus fmu_serialize(FmuInstance *in, const FmuCall *f, void *state, unsigned char bytes[], size_t size) {
-    const size_t expected = serialized_size();
     Snapshot *s = as_snapshot(in, f, state);
+    size_t expected;
     char mark[8];
     Cursor c;
     uint32_t u32;
     int32_t i32;
     uint64_t u64;
     if (!s) return FMU_ERROR;
+    expected = serialized_size(s->delay.n);
     if (fmu_null(in, f, "serializedState", bytes)) return FMU_ERROR;
     if (size != expected)
         return fmu_fail(in, "%s: expected size = %lu (the serialized size) but was %lu", f->name,
@@ -180,6 +197,9 @@ FmuStatus fmu_serialize(FmuInstance *in, const FmuCall *f, void *state, unsigned
     i32 = (int32_t)s->iface;
     io(&c, &i32, 4);
     fields(&c, s);
+    u32 = (uint32_t)s->delay.n;
+    io(&c, &u32, 4);
+    if (s->delay.n > 0) io(&c, (void *)delay_entry(&s->delay, 0), s->delay.n * COMMAND_BYTES);
     u64 = fnv1a(bytes, c.pos, 14695981039346656037ull);
     io(&c, &u64, 8);
     return FMU_OK;
@@ -211,22 +231,24 @@ static const char *invalid_values(const FmuInstance *in, const Snapshot *s) {
     if (d->medium < 0 || d->medium >= MODEL_NMEDIA) return "medium";
     if (d->n_switch < 0) return "medium change count";
     if (d->from_start != 0 && d->from_start != 1) return "initialisation flag";
-    return NULL;
+    return delay_invalid(&s->delay, d->time);
 }
 
 FmuStatus fmu_deserialize(FmuInstance *in, const FmuCall *f, const unsigned char bytes[], size_t size, void **state) {
-    const size_t expected = serialized_size();
+    const size_t least = serialized_size(0);
+    size_t expected;
     Snapshot tmp, *s;
     Cursor c;
     char mark[8] = {0}, want[8];
-    uint32_t version = 0, bom = 0, total = 0;
+    uint32_t version = 0, bom = 0, total = 0, commands = 0;
     int32_t iface = 0;
-    uint64_t layout = 0, sum = 0;
+    uint64_t layout = 0, sum;
+    double *entries;
     const char *bad;
     if (fmu_null(in, f, "serializedState", bytes) || fmu_null(in, f, "FMUstate", state)) return FMU_ERROR;
-    if (size != expected)
-        return fmu_fail(in, "%s: expected size = %lu but was %lu: not a state of this FMU", f->name,
-                        (unsigned long)expected, (unsigned long)size);
+    if (size < least)
+        return fmu_fail(in, "%s: expected size >= %lu but was %lu: not a state of this FMU", f->name,
+                        (unsigned long)least, (unsigned long)size);
     memset(&tmp, 0, sizeof tmp);
     c.out = NULL;
     c.in = bytes;
@@ -243,18 +265,34 @@ FmuStatus fmu_deserialize(FmuInstance *in, const FmuCall *f, const unsigned char
     if (version != FORMAT_VERSION || bom != BYTE_ORDER_MARK)
         return fmu_fail(in, "%s: expected format version %u (byte order %x) but got %u (%x)", f->name, FORMAT_VERSION,
                         BYTE_ORDER_MARK, (unsigned)version, (unsigned)bom);
-    if (layout != layout_hash() || total != (uint32_t)expected)
+    if (layout != layout_hash())
         return fmu_fail(in, "%s: the state was saved by another build of the FMU (GUID differs)", f->name);
     if (iface != (int32_t)in->iface)
         return fmu_fail(in, "%s: expected a state of a %s instance", f->name, fmu_interface_name(in->iface));
     tmp.iface = (int)iface;
     fields(&c, &tmp);
-    io(&c, &sum, 8);
+    io(&c, &commands, 4);
+    expected = commands <= DELAY_MAX_ENTRIES ? serialized_size(commands) : 0;
+    if (expected != size || total != (uint32_t)size)
+        return fmu_fail(in, "%s: the sizes do not agree (%lu bytes, %lu recorded, %lu delayed commands): not a state "
+                        "of this FMU", f->name, (unsigned long)size, (unsigned long)total, (unsigned long)commands);
+    memcpy(&sum, bytes + expected - 8, 8);
     if (sum != fnv1a(bytes, expected - 8, 14695981039346656037ull))
         return fmu_fail(in, "%s: checksum mismatch: the serialized state is corrupt", f->name);
-    if ((bad = invalid_values(in, &tmp)) != NULL)
+    delay_init(&tmp.delay);
+    if (!(entries = delay_reserve(&tmp.delay, commands, in->alloc, in->release)) && commands > 0)
+        return fmu_fail(in, "%s: out of memory for the history of the delayed inputs (%lu commands)", f->name,
+                        (unsigned long)commands);
+    if (commands > 0) io(&c, entries, commands * COMMAND_BYTES);
+    if ((bad = invalid_values(in, &tmp)) != NULL) {
+        delay_free(&tmp.delay, in->release);
         return fmu_fail(in, "%s: invalid %s in the serialized state", f->name, bad);
-    if (!(s = allocate(in, f, state))) return FMU_ERROR;
+    }
+    if (!(s = allocate(in, f, state))) {
+        delay_free(&tmp.delay, in->release);
+        return FMU_ERROR;
+    }
+    delay_free(&s->delay, in->release); /* a state reused: its old history goes */
     tmp.magic = SNAPSHOT_MAGIC;
     *s = tmp;
     return FMU_OK;

@@ -48,12 +48,15 @@ FmuInstance *fmu_create(size_t size, int version, FmuInterface iface, const char
     in->first[0] = in->first[1] = in->first[2] = NULL;
     model_defaults(&in->model);
     cosim_init(&in->cosim);
+    delay_init(&in->delay);
+    in->delay_warned = 0.0;
     return in;
 }
 
 void fmu_destroy(FmuInstance *in) {
     void (*release)(void *) = in->release;
     in->magic = 0;
+    delay_free(&in->delay, release);
     release(in->name);
     release(in);
 }
@@ -85,11 +88,13 @@ FmuStatus fmu_exit_initialization(FmuInstance *in, const FmuCall *f, int next) {
     in->model.d.h_next = 0.0;
     in->state = next;
     fmu_log(in, FMU_OK, LOG_EVENTS, "initialised at t = %.17g in medium %d", in->model.d.time, in->model.d.medium);
-    return FMU_OK;
+    return fmu_warn_input_delay(in, f);
 }
 
 void fmu_reset(FmuInstance *in) {
     model_defaults(&in->model);
+    delay_clear(&in->delay);
+    in->delay_warned = 0.0;
     in->stop_defined = 0;
     in->stop_time = 0.0;
     in->state = S_INSTANTIATED;

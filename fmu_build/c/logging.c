@@ -28,7 +28,7 @@ int fmu_log_enabled(const FmuInstance *in, int category) {
 void fmu_log(FmuInstance *in, FmuStatus status, int category, const char *fmt, ...) {
     va_list ap;
     if (!in->sink) return;
-    if (status < FMU_DISCARD && !fmu_log_enabled(in, category)) return;
+    if (status < FMU_WARNING && !fmu_log_enabled(in, category)) return;
     va_start(ap, fmt);
     vsnprintf(in->message, sizeof in->message, fmt, ap);
     va_end(ap);

@@ -72,7 +72,8 @@ typedef struct {
     double ind[MODEL_NZ_ALLOC];
     double pre[MODEL_NW_ALLOC];      /* the rhs' parts without the state, at the current u, p, medium */
     int variant;                     /* the rhs variant the parameters select (derived from d.p) */
-    int ok_x, ok_xdot, ok_y, ok_ind, ok_pre, ok_variant; /* cache flags: set while the value is current */
+    double delay;                    /* the input delay the parameters give, s (derived from d.p) */
+    int ok_x, ok_xdot, ok_y, ok_ind, ok_pre, ok_variant, ok_delay; /* cache flags: set while the value is current */
     const double *arg[MODEL_SZ_ARG];
     double *res[MODEL_SZ_RES];
     long long int iw[MODEL_SZ_IW_ALLOC];
@@ -119,6 +120,15 @@ int model_variant(Model *m);
 /* Number of states the current variant integrates: states 0 .. n - 1; the others have a
  * derivative that is structurally zero in this variant (they are frozen). */
 int model_active_states(Model *m);
+
+/* The input delay (s) the generated input_delay function gives for the current parameters
+ * (evaluated once after each parameter change): by how much co-simulation delays the
+ * MODEL_ND inputs MODEL_DELAYED_INPUTS of model_table.h. */
+double model_input_delay(Model *m);
+/* The delayed inputs' values (MODEL_ND of them, in that order): read into out; write from
+ * values (what depends on the inputs is recomputed). */
+void model_get_delayed_inputs(const Model *m, double *out);
+void model_set_delayed_inputs(Model *m, const double *values);
 
 /* Evaluations at a given state with the current inputs, parameters and medium (no cache).
  * model_rhs returns 0 if every derivative is finite, else 1 + the index of the first

@@ -192,6 +192,8 @@ FmuStatus fmu_set_real(FmuInstance *in, const FmuCall *f, const unsigned int vr[
         v = i == 0 ? in->first[1] : model_find_near(TYPE_REAL, vr[i], v);
         for (k = 0; k < v->count; k++, j++) model_set_real(&in->model, v, k, value[j]);
     }
+    /* model exchange after initialisation (before: fmu_exit_initialization warns) */
+    if (in->state == S_EVENT) return fmu_warn_input_delay(in, f);
     return FMU_OK;
 }
 

@@ -8,7 +8,9 @@
   matches the Python simulator of the plant (``analysis.mission.simulate.Simulator``, RK4 at 0.25 ms,
   crossings located to 1e-12 s) on an open-loop schedule through air, the surface and water
   within ``TOL`` in position and attitude over 10 s (FMU tolerances rtol 1e-10, atol 1e-12);
-  for motor lag and partial submersion also the tight scipy integration of the plant's rhs.
+  for motor lag and partial submersion also the tight scipy integration of the plant's rhs. The
+  command delay is the co-simulation wrapper's (the plant's rhs does not see it): the simulator
+  gets the delayed commands from :func:`command_pieces` (more in ``test_fmu_delay.py``).
 * The selector: an effect switched on selects the plant, switched off again the paper's model
   (``solver.rhs_variant``), with the same results as if it had never been on.
 * Directional derivatives with an effect on equal central finite differences.
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -101,9 +104,41 @@ def fly_open_loop(raw, vr, params, rtol=1e-10, atol=1e-12):
     return np.array(ys), np.array(media), n_rhs, variant
 
 
-def fly_simulator(params):
+def command_pieces(k: int, delay: float, oldest: int) -> tuple[list[tuple[float, int]], int]:
+    """The commands the plant gets over step ``k`` with the input delay ``delay`` (the FMU's
+    documented rule, written here apart from its C, in exact fractions of a second): the
+    command of step ``j`` is set at ``j DT``; at ``s`` the plant gets the latest one set at or
+    before ``s - delay`` (the first before the start), never one older than a command that has
+    already reached it (``oldest``, the running maximum).
+
+    Returns
+    -------
+    pieces : list of (seconds, j)
+        Consecutive parts of the step and the command in force over each.
+    oldest : int
+        The newest command that has reached the plant by the step's end.
+    """
+    dt, d = Fraction(DT).limit_denominator(10**6), Fraction(delay).limit_denominator(10**9)
+    t0, t1 = k * dt, (k + 1) * dt
+
+    def latest(q):  # the last command set at or before q (the first before the start)
+        return max(math.floor(q / dt), 0)
+
+    pieces, a, j = [], t0, max(latest(t0 - d), oldest)
+    while a < t1:
+        b = min((j + 1) * dt + d, t1)  # command j + 1 arrives at (j + 1) DT + delay
+        pieces.append((float(b - a), j))
+        a, j = b, j + 1
+    return pieces, max(oldest, latest(t1 - d))
+
+
+def fly_simulator(params, delays=None):
     """The schedule through the Python simulator of the plant, the lag states starting at the
-    first inputs (as the FMU's default ``lags_start_at_inputs = 1``)."""
+    first inputs (as the FMU's default ``lags_start_at_inputs = 1``); the commands (motor
+    speeds, tilt; not ``tau_ext``) delayed by ``delays[k]`` over step k (default: ``delay_s`` of
+    ``params``, or none)."""
+    n = int(round(T_END / DT))
+    delays = [params.get("delay_s", 0.0)] * n if delays is None else delays
     P = Parameters().replace(**params)
     sim = Simulator(P, "plant_rhs", max_step=2.5e-4, event_tol=1e-12)
     x = np.zeros(NX_PLANT)
@@ -114,8 +149,12 @@ def fly_simulator(params):
     medium = int(float(functions.get("next_medium")(0, float(x[2]), P.vector())))
     out = functions.get("plant_outputs")
     ys, media = [np.r_[np.asarray(out(x)).ravel(), x[13], x[17]]], [medium]
-    for k in range(int(round(T_END / DT))):
-        x, medium, _ = sim.advance(x, medium, schedule(k * DT), DT)
+    commands, oldest = [schedule(k * DT) for k in range(n)], 0
+    for k in range(n):
+        pieces, oldest = command_pieces(k, delays[k], oldest)
+        for seconds, j in pieces:
+            u = np.r_[commands[j][0:5], commands[k][5:]]  # the external wrench is not delayed
+            x, medium, _ = sim.advance(x, medium, u, seconds)
         ys.append(np.r_[np.asarray(out(x)).ravel(), x[13], x[17]])
         media.append(medium)
     return np.array(ys), np.array(media)
@@ -159,14 +198,12 @@ def test_effects_off_open_loop_uses_the_fast_variant(effects_off):
     assert np.all(y[:, 12] == y[0, 12]) and np.all(y[:, 13] == y[0, 13])  # the lag states frozen
 
 
-_NOT_YET = pytest.mark.xfail(strict=True, reason="the co-simulation input delay of command_delay is not in the FMU yet")
-
-
-@pytest.mark.parametrize("effect", [pytest.param(e, marks=_NOT_YET) if e == "command_delay" else e for e in EFFECTS])
+@pytest.mark.parametrize("effect", EFFECTS)
 def test_effect_switched_on_matches_the_python_simulator(raw_module, vr, effects_off, effect):
     params = dict(TRUTH[effect])
     y, media, _, variant = fly_open_loop(raw_module, vr, params)
-    assert variant == (0 if effect == "parameter_error" else 1)  # a parameter error is still the paper's model
+    # a parameter error is still the paper's model, and a command delay acts on its inputs
+    assert variant == (0 if effect in ("parameter_error", "command_delay") else 1)
     ys, media_sim = fly_simulator(params)
     assert np.array_equal(media, media_sim)
     pos = np.max(np.abs(y[:, 0:3] - ys[:, 0:3]))

@@ -27,8 +27,6 @@ def test_sizes_come_from_the_functions():
     assert paper_spec().sizes == {"nx": 13, "nu": 11, "np": 39, "ny": 12, "nz": 4, "ns": 12}
 
 
-@pytest.mark.xfail(strict=True, reason="delay_s (command_delay) acts on the inputs, in the co-simulation "
-                   "wrapper, which does not carry it yet: the FMU drops it as unused")
 def test_only_used_parameters_become_fmu_parameters():
     paper, plant, standard = paper_spec(), plant_spec(), default_spec()
     # the effects' parameters do nothing in the paper's model, so its FMU does not offer them
@@ -39,7 +37,6 @@ def test_only_used_parameters_become_fmu_parameters():
     assert plant.sizes["nx"] == 18 and plant.table.states[13:] == LAGS
 
 
-@pytest.mark.xfail(strict=True, reason="delay_s (command_delay) acts on the inputs in the co-simulation wrapper, which does not carry it yet")
 def test_variants_and_the_selector():
     spec = default_spec()
     fast, full = spec.variants

@@ -65,7 +65,6 @@ def test_states_map_to_outputs_or_locals(table):
     assert table["solver.rhs_variant"].type == "Integer" and table["solver.rhs_variant"].causality == "local"
 
 
-@pytest.mark.xfail(strict=True, reason="delay_s (command_delay) acts on the inputs in the co-simulation wrapper, which does not carry it yet")
 def test_effect_parameters_are_tunable_with_units_and_descriptions(table):
     for row in parameters.TABLE:
         if not row.source.startswith("effect: "):
@@ -75,7 +74,6 @@ def test_effect_parameters_are_tunable_with_units_and_descriptions(table):
             "parameter", "tunable", row.unit, row.description, row.value), row.name
 
 
-@pytest.mark.xfail(strict=True, reason="delay_s (command_delay) acts on the inputs in the co-simulation wrapper, which does not carry it yet")
 def test_default_table_is_the_fmus(table):
     # the docs and the sweep read default_table(): it is the standard FMU's table
     rows = [(v.name, v.vr, v.kind, v.index) for v in default_table()]
@@ -103,7 +101,6 @@ def test_unit_parser():
         base_units("furlong/s")
 
 
-@pytest.mark.xfail(strict=True, reason="delay_s (command_delay) acts on the inputs in the co-simulation wrapper, which does not carry it yet")
 def test_docs_table_is_current():
     # regenerate with: alioth build-fmu --docs docs/fmu.md
     assert docs_are_current(ROOT / "docs" / "fmu.md")
