@@ -20,8 +20,11 @@
 
 /* One entry: its time, then the MODEL_ND values. */
 #define DELAY_WIDTH (MODEL_ND + 1)
-/* At most this many entries (48 MB with 5 delayed inputs): a longer history is refused. */
+/* At most this many entries (48 MB with 5 delayed inputs): a longer history is refused (a test
+ * builds the FMU with a smaller one). */
+#ifndef DELAY_MAX_ENTRIES
 #define DELAY_MAX_ENTRIES 1000000
+#endif
 
 typedef struct {
     double *buf;  /* cap entries of DELAY_WIDTH doubles; the live ones are head .. head + n - 1 */

@@ -132,26 +132,29 @@ def command_pieces(k: int, delay: float, oldest: int) -> tuple[list[tuple[float,
     return pieces, max(oldest, latest(t1 - d))
 
 
-def fly_simulator(params, delays=None):
-    """The schedule through the Python simulator of the plant, the lag states starting at the
-    first inputs (as the FMU's default ``lags_start_at_inputs = 1``); the commands (motor
-    speeds, tilt; not ``tau_ext``) delayed by ``delays[k]`` over step k (default: ``delay_s`` of
-    ``params``, or none)."""
+def fly_simulator(params, delays=None, commands=None, hold=True):
+    """The schedule (or ``commands[k]``, the inputs of step k) through the Python simulator of
+    the plant, the lag states starting at the first inputs (as the FMU's default
+    ``lags_start_at_inputs = 1``); the commands (motor speeds, tilt; not ``tau_ext``) delayed by
+    ``delays[k]`` over step k (default: ``delay_s`` of ``params``, or none). ``hold=False``: a
+    command older than one that has reached the plant may reach it again (not the FMU's rule:
+    to show that a test tells them apart)."""
     n = int(round(T_END / DT))
     delays = [params.get("delay_s", 0.0)] * n if delays is None else delays
+    commands = [schedule(k * DT) for k in range(n)] if commands is None else commands
     P = Parameters().replace(**params)
     sim = Simulator(P, "plant_rhs", max_step=2.5e-4, event_tol=1e-12)
     x = np.zeros(NX_PLANT)
     x[0:3], x[7:13] = Y0[0:3], Y0[6:12]
     x[3:7] = np.asarray(euler_to_quat(*Y0[3:6]), dtype=float).ravel()
-    u0 = schedule(0.0)
+    u0 = commands[0]
     x[13:17], x[17] = u0[0:4], u0[4]
     medium = int(float(functions.get("next_medium")(0, float(x[2]), P.vector())))
     out = functions.get("plant_outputs")
     ys, media = [np.r_[np.asarray(out(x)).ravel(), x[13], x[17]]], [medium]
-    commands, oldest = [schedule(k * DT) for k in range(n)], 0
+    oldest = 0
     for k in range(n):
-        pieces, oldest = command_pieces(k, delays[k], oldest)
+        pieces, oldest = command_pieces(k, delays[k], oldest if hold else 0)
         for seconds, j in pieces:
             u = np.r_[commands[j][0:5], commands[k][5:]]  # the external wrench is not delayed
             x, medium, _ = sim.advance(x, medium, u, seconds)

@@ -57,7 +57,7 @@ def restore(raw, c, data: bytes) -> int:
     return status
 
 
-@pytest.mark.parametrize("effect", [None, "motor_lag", "partial_submersion"])
+@pytest.mark.parametrize("effect", [None, "motor_lag", "partial_submersion", "command_delay"])
 def test_serialised_state_continues_bit_identically_in_a_new_instance(raw, vr, effect):
     # with an effect on, the restored instance re-selects the plant from the restored parameters
     start = {"z_start": -0.4, "phi_start": 0.05, **(TRUTH[effect] if effect else {})}
