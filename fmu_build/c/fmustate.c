@@ -272,10 +272,14 @@ FmuStatus fmu_deserialize(FmuInstance *in, const FmuCall *f, const unsigned char
     tmp.iface = (int)iface;
     fields(&c, &tmp);
     io(&c, &commands, 4);
-    expected = commands <= DELAY_MAX_ENTRIES ? serialized_size(commands) : 0;
+    if (commands > DELAY_MAX_ENTRIES)
+        return fmu_fail(in, "%s: expected at most %d delayed commands but the bytes record %lu: not a state of this FMU",
+                        f->name, DELAY_MAX_ENTRIES, (unsigned long)commands);
+    expected = serialized_size(commands);
     if (expected != size || total != (uint32_t)size)
-        return fmu_fail(in, "%s: the sizes do not agree (%lu bytes, %lu recorded, %lu delayed commands): not a state "
-                        "of this FMU", f->name, (unsigned long)size, (unsigned long)total, (unsigned long)commands);
+        return fmu_fail(in, "%s: expected size = %lu (with %lu delayed commands), as recorded in the bytes, but was %lu "
+                        "(recorded: %lu): not a state of this FMU", f->name, (unsigned long)expected,
+                        (unsigned long)commands, (unsigned long)size, (unsigned long)total);
     memcpy(&sum, bytes + expected - 8, 8);
     if (sum != fnv1a(bytes, expected - 8, 14695981039346656037ull))
         return fmu_fail(in, "%s: checksum mismatch: the serialized state is corrupt", f->name);
