@@ -100,6 +100,19 @@ static const VarInfo *row_named(const char *name) {
     return NULL;
 }
 
+/* The parameter that delays the delayed inputs (co-simulation), or NULL without a delay. */
+static const VarInfo *delay_row(void) {
+    return MODEL_ND > 0 ? row_named(MODEL_DELAY_NAME) : NULL;
+}
+
+/* The row of the first delayed input, or NULL. */
+static const VarInfo *delayed_input_row(void) {
+    int i;
+    for (i = 0; MODEL_ND > 0 && i < MODEL_NVARS; i++)
+        if (MODEL_VARS[i].kind == KIND_INPUT && MODEL_VARS[i].index == MODEL_DELAYED_INPUTS[0]) return &MODEL_VARS[i];
+    return NULL;
+}
+
 /* A random parameter that is off (0) by default, or NULL. */
 static const VarInfo *random_off_parameter(void) {
     const VarInfo *off[MODEL_NVARS];

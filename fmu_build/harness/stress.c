@@ -45,6 +45,7 @@ static void release(void *p) {
 
 static long statuses[6];
 static long other_variant_steps; /* successful fmi2DoStep calls on a right-hand side variant > 0 */
+static long delayed_steps;       /* successful fmi2DoStep calls with an input delay > 0 */
 
 /* The variant an instance integrates (the table's KIND_VARIANT variable), or 0. */
 static int variant_of(fmi2Component c) {
@@ -55,6 +56,14 @@ static int variant_of(fmi2Component c) {
     return (int)v;
 }
 static const fmi2CallbackFunctions callbacks = {logger, allocate, release, NULL, &counts};
+
+/* After a successful step: count it by what it integrated. */
+static void count_step(fmi2Component c) {
+    const VarInfo *d = delay_row();
+    fmi2Real delay = 0.0;
+    if (variant_of(c) > 0) other_variant_steps++;
+    if (d && fmi2GetReal(c, &d->vr, 1, &delay) == fmi2OK && delay > 0.0) delayed_steps++;
+}
 
 static int check(const char *what, fmi2Status s, long before, int live) {
     if ((int)s < (int)fmi2OK || (int)s > (int)fmi2Pending) {
@@ -159,7 +168,7 @@ static int random_call(Slot *pool, fmi2FMUstate *states, fmi2Byte **bytes, size_
         what = "fmi2DoStep";
         s = fmi2DoStep(c, ccp, h, fmi2True);
         if (s == fmi2OK) slot->time = ccp + h;
-        if (s == fmi2OK && variant_of(c) > 0) other_variant_steps++;
+        if (s == fmi2OK) count_step(c);
         if (s == fmi2Discard && c) (void)fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &slot->time);
         break;
     }
@@ -302,6 +311,11 @@ static int random_call(Slot *pool, fmi2FMUstate *states, fmi2Byte **bytes, size_
             values[0] = uniform(0.0, 0.2);
             if (off) s = fmi2SetReal(c, &off->vr, 1, values);
         }
+        if (s == fmi2OK && pick(3) == 0) { /* and the input delay, often: its history runs */
+            const VarInfo *d = delay_row();
+            values[0] = uniform(0.0, 0.05);
+            if (d) s = fmi2SetReal(c, &d->vr, 1, values);
+        }
         if (s == fmi2OK) s = fmi2EnterInitializationMode(c);
         if (s == fmi2OK) s = fmi2ExitInitializationMode(c);
         slot->time = 0.0;
@@ -314,7 +328,7 @@ static int random_call(Slot *pool, fmi2FMUstate *states, fmi2Byte **bytes, size_
             double h = uniform(1e-3, 0.05);
             s = fmi2DoStep(c, slot->time, h, fmi2True);
             slot->time += h;
-            if (s == fmi2OK && variant_of(c) > 0) other_variant_steps++;
+            if (s == fmi2OK) count_step(c);
         }
         break;
     default: { /* a short model-exchange integration: explicit Euler with the derivatives */
@@ -366,23 +380,39 @@ static int run_random(long n, unsigned long long seed) {
     for (k = 0; k < POOL; k++) fmi2FreeInstance(pool[k].c);
     if (counts.failures) failures++;
     printf("random: %ld calls (OK %ld, Warning %ld, Discard %ld, Error %ld), %ld log messages, %d failed checks, "
-           "%ld steps on variants > 0\n", n,
-           statuses[0], statuses[1], statuses[2], statuses[3], counts.messages, failures, other_variant_steps);
+           "%ld steps on variants > 0, %ld steps with an input delay\n", n,
+           statuses[0], statuses[1], statuses[2], statuses[3], counts.messages, failures, other_variant_steps,
+           delayed_steps);
     return failures ? 1 : 0;
 }
 
+/* Every fourth cycle of each type with an input delay (model exchange: warned about), a
+ * co-simulation with it steps with new commands each time, so the state carries a history. */
 static int run_cycles(long n) {
-    long i;
+    const VarInfo *d = delay_row(), *command = delayed_input_row();
+    const fmi2Real delay = 0.015;
+    long i, with_delay = 0;
+    int k;
     for (i = 0; i < n; i++) {
         fmi2Type type = (i % 2) ? fmi2ModelExchange : fmi2CoSimulation;
         fmi2Component c = instantiate(type, 0);
         fmi2FMUstate state = NULL, copy = NULL;
         fmi2Byte *bytes;
         size_t size = 0;
+        const int delayed = d && command && (i / 2) % 4 == 0;
+        fmi2Status init;
         if (!c) return 1;
         if (fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK) return 1;
-        if (fmi2EnterInitializationMode(c) != fmi2OK || fmi2ExitInitializationMode(c) != fmi2OK) return 1;
-        if (type == fmi2CoSimulation && fmi2DoStep(c, 0.0, 0.01, fmi2True) != fmi2OK) return 1;
+        if (delayed && fmi2SetReal(c, &d->vr, 1, &delay) != fmi2OK) return 1;
+        if (fmi2EnterInitializationMode(c) != fmi2OK) return 1;
+        init = fmi2ExitInitializationMode(c);
+        if (init != (delayed && type == fmi2ModelExchange ? fmi2Warning : fmi2OK)) return 1;
+        with_delay += delayed;
+        for (k = 0; type == fmi2CoSimulation && k < (delayed ? 4 : 1); k++) {
+            const fmi2Real speed = 100.0 * k;
+            if (delayed && fmi2SetReal(c, &command->vr, 1, &speed) != fmi2OK) return 1;
+            if (fmi2DoStep(c, 0.01 * k, 0.01, fmi2True) != fmi2OK) return 1;
+        }
         if (fmi2GetFMUstate(c, &state) != fmi2OK) return 1;
         if (fmi2SerializedFMUstateSize(c, state, &size) != fmi2OK) return 1;
         bytes = (fmi2Byte *)malloc(size);
@@ -394,7 +424,7 @@ static int run_cycles(long n) {
         if (i % 3 == 0) (void)fmi2Terminate(c);
         fmi2FreeInstance(c);
     }
-    printf("cycles: %ld\n", n);
+    printf("cycles: %ld (%ld with an input delay)\n", n, with_delay);
     return 0;
 }
 

@@ -30,6 +30,7 @@ typedef struct {
 
 static long statuses[6];
 static long early_returns, events_reported;
+static long delayed_steps; /* successful fmi3DoStep calls with an input delay > 0 */
 
 static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
     LogCount *count = (LogCount *)env;
@@ -87,9 +88,12 @@ static fmi3Status step(Slot *slot, double t, double h) {
     fmi3Float64 last = t;
     fmi3Status s = fmi3DoStep(slot->c, t, h, fmi3True, &event, &terminate, &early, &last);
     if (s == fmi3OK) {
+        const VarInfo *d = delay_row();
+        fmi3Float64 delay = 0.0;
         slot->time = last;
         early_returns += early;
         events_reported += event;
+        if (d && fmi3GetFloat64(slot->c, &d->vr, 1, &delay, 1) == fmi3OK && delay > 0.0) delayed_steps++;
         if (event && pick(4)) s = handle_event(slot->c);
     }
     return s;
@@ -321,6 +325,11 @@ static int random_call(Slot *pool, fmi3FMUState *states, fmi3Byte **bytes, size_
             values[0] = uniform(0.0, 0.2);
             if (off) s = fmi3SetFloat64(c, &off->vr, 1, values, 1);
         }
+        if (s == fmi3OK && pick(3) == 0) { /* and the input delay, often: its history runs */
+            const VarInfo *d = delay_row();
+            values[0] = uniform(0.0, 0.05);
+            if (d) s = fmi3SetFloat64(c, &d->vr, 1, values, 1);
+        }
         if (s == fmi3OK) s = fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3False, 0.0);
         if (s == fmi3OK) s = fmi3ExitInitializationMode(c);
         slot->time = 0.0;
@@ -390,23 +399,36 @@ static int run_random(long n, unsigned long long seed) {
     for (k = 0; k < POOL; k++) fmi3FreeInstance(pool[k].c);
     if (counts.failures) failures++;
     printf("random: %ld calls (OK %ld, Warning %ld, Discard %ld, Error %ld), %ld log messages, %d failed checks, "
-           "%ld early returns, %ld events reported\n", n, statuses[0], statuses[1], statuses[2], statuses[3],
-           counts.messages, failures, early_returns, events_reported);
+           "%ld early returns, %ld events reported, %ld steps with an input delay\n", n, statuses[0], statuses[1],
+           statuses[2], statuses[3], counts.messages, failures, early_returns, events_reported, delayed_steps);
     return failures ? 1 : 0;
 }
 
+/* Every third cycle with an input delay (model exchange: warned about); a co-simulation with it
+ * steps with new commands each time, so the state carries a history. */
 static int run_cycles(long n) {
-    long i;
+    const VarInfo *d = delay_row(), *command = delayed_input_row();
+    const fmi3Float64 delay = 0.015;
+    long i, with_delay = 0;
+    int k, j;
     for (i = 0; i < n; i++) {
         Slot slot = {NULL, (int)(i % 2 == 0), (int)(i % 4 == 0), (int)(i % 8 == 0), 0.0};
         fmi3FMUState state = NULL, copy = NULL;
         fmi3Byte *bytes;
         size_t size = 0;
+        const int delayed = d && command && i % 3 == 0;
+        fmi3Float64 speeds[MODEL_NU_ALLOC];
         if (!(slot.c = instantiate(&slot, 0))) return 1;
+        if (delayed && fmi3SetFloat64(slot.c, &d->vr, 1, &delay, 1) != fmi3OK) return 1;
         if (fmi3EnterInitializationMode(slot.c, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK) return 1;
-        if (fmi3ExitInitializationMode(slot.c) != fmi3OK) return 1;
+        if (fmi3ExitInitializationMode(slot.c) != (delayed && !slot.cs ? fmi3Warning : fmi3OK)) return 1;
+        with_delay += delayed;
         if (slot.cs && slot.event_mode && fmi3EnterStepMode(slot.c) != fmi3OK) return 1;
-        if (slot.cs && step(&slot, 0.0, 0.01) != fmi3OK) return 1;
+        for (k = 0; slot.cs && k < (delayed ? 4 : 1); k++) {
+            for (j = 0; delayed && j < command->count; j++) speeds[j] = 100.0 * k;
+            if (delayed && fmi3SetFloat64(slot.c, &command->vr, 1, speeds, (size_t)command->count) != fmi3OK) return 1;
+            if (step(&slot, slot.time, 0.01) != fmi3OK) return 1;
+        }
         if (fmi3GetFMUState(slot.c, &state) != fmi3OK) return 1;
         if (fmi3SerializedFMUStateSize(slot.c, state, &size) != fmi3OK) return 1;
         bytes = (fmi3Byte *)malloc(size);
@@ -418,7 +440,7 @@ static int run_cycles(long n) {
         if (i % 3 == 0) (void)fmi3Terminate(slot.c);
         fmi3FreeInstance(slot.c);
     }
-    printf("cycles: %ld\n", n);
+    printf("cycles: %ld (%ld with an input delay)\n", n, with_delay);
     return 0;
 }
 

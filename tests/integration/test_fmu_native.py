@@ -1,6 +1,6 @@
 """C harnesses against the FMU's library: a randomised call sequence and instantiate/free cycles
-under valgrind (memcheck), for the FMI 2.0 FMU (stress.c) and the FMI 3.0 one (stress3.c), and
-four threads against four serial runs."""
+under valgrind (memcheck), for the FMI 2.0 FMU (stress.c) and the FMI 3.0 one (stress3.c), the
+command delay on in part of them, and four threads against four serial runs."""
 
 from __future__ import annotations
 
@@ -42,12 +42,14 @@ def test_random_call_sequence_under_valgrind(stress, seed):
     assert ok > 1000  # the sequence gets past the errors: it reaches running states
     other = int(proc.stdout.split("failed checks, ")[1].split()[0])
     assert other > 20  # effects switched on by random parameters: the plant variant runs too
+    delayed = int(proc.stdout.split("variants > 0, ")[1].split()[0])
+    assert delayed > 200  # and the command delay (delay_s) on: the history of the inputs runs
 
 
 def test_thousand_instantiate_free_cycles_leak_nothing(stress):
     proc = subprocess.run([*VALGRIND, str(stress), "cycles", "1000"], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "cycles: 1000" in proc.stdout
+    assert "cycles: 1000 (250 with an input delay)" in proc.stdout  # states with a history of the inputs
 
 
 def test_four_threads_equal_four_serial_runs(fmu_dir, fmu_lib, tmp_path):
@@ -72,9 +74,11 @@ def test_fmi3_random_call_sequence_under_valgrind(stress3, seed):
     early = int(proc.stdout.split("failed checks, ")[1].split()[0])
     events = int(proc.stdout.split("early returns, ")[1].split()[0])
     assert early > 5 and events > 10  # co-simulation events: reported, and returned early at
+    delayed = int(proc.stdout.split("events reported, ")[1].split()[0])
+    assert delayed > 200  # the command delay on
 
 
 def test_fmi3_thousand_instantiate_free_cycles_leak_nothing(stress3):
     proc = subprocess.run([*VALGRIND, str(stress3), "cycles", "1000"], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "cycles: 1000" in proc.stdout
+    assert "cycles: 1000 (334 with an input delay)" in proc.stdout
