@@ -17,6 +17,8 @@
  *   --save FILE K  after step K, write the FMU state (fmi2SerializeFMUstate) to FILE
  *   --load FILE    start from the FMU state in FILE (written by --save, on any platform)
  *                  instead of initialising, and fly on from its time to the end
+ *   --delay S      the commands reach the vehicle S seconds late (delay_s, command_delay; the
+ *                  FMU keeps their history, which an FMU state carries)
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdarg.h>
@@ -54,7 +56,7 @@ static int load_symbol(Library lib, const char *name, void *fn, size_t size) {
 }
 #endif
 
-enum { VR_Z_START = 1403, VR_T_SWITCH = 1603, VR_MEDIUM = 1601 };
+enum { VR_Z_START = 1403, VR_T_SWITCH = 1603, VR_MEDIUM = 1601, VR_DELAY_S = 75 };
 static const fmi2ValueReference OUTPUTS[12] = {1101, 1102, 1103, 1104, 1105, 1106, 1107, 1108, 1109, 1110, 1111, 1112};
 static const fmi2ValueReference INPUTS[5] = {1001, 1002, 1003, 1004, 1005}; /* omega[1..4], beta */
 #define H 0.01
@@ -168,16 +170,17 @@ static int load_state(const Api *api, fmi2Component c, const char *path) {
 
 int main(int argc, char **argv) {
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    const fmi2ValueReference z_start = VR_Z_START, t_switch = VR_T_SWITCH, medium_vr = VR_MEDIUM;
+    const fmi2ValueReference z_start = VR_Z_START, t_switch = VR_T_SWITCH, medium_vr = VR_MEDIUM, delay_vr = VR_DELAY_S;
     const char *save = NULL, *load = NULL;
     char path[4096], guid[128];
-    double z0 = -0.5, y[12], u[5], ts = 0.0, t = 0.0;
+    double z0 = -0.5, delay = 0.0, y[12], u[5], ts = 0.0, t = 0.0;
     int medium = -1, last = -1, trace = 0, save_at = -1, k, k0 = 0, i;
     fmi2Component c;
     Library lib;
     Api api;
     if (argc < 2) {
-        fprintf(stderr, "usage: %s <unzipped FMU folder> [--trace] [--save FILE K] [--load FILE]\n", argv[0]);
+        fprintf(stderr, "usage: %s <unzipped FMU folder> [--trace] [--save FILE K] [--load FILE] [--delay S]\n",
+                argv[0]);
         return 2;
     }
     for (i = 2; i < argc; i++) {
@@ -188,6 +191,8 @@ int main(int argc, char **argv) {
             save_at = atoi(argv[++i]);
         } else if (strcmp(argv[i], "--load") == 0 && i + 1 < argc) {
             load = argv[++i];
+        } else if (strcmp(argv[i], "--delay") == 0 && i + 1 < argc) {
+            delay = atof(argv[++i]);
         } else {
             fprintf(stderr, "unknown or incomplete option %s\n", argv[i]);
             return 2;
@@ -211,8 +216,9 @@ int main(int argc, char **argv) {
         }
         k0 = (int)(t / H + 0.5);
     } else if (api.SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2True, STEPS * H) != fmi2OK ||
-               api.SetReal(c, &z_start, 1, &z0) != fmi2OK || api.EnterInitializationMode(c) != fmi2OK ||
-               api.ExitInitializationMode(c) != fmi2OK) {
+               api.SetReal(c, &z_start, 1, &z0) != fmi2OK ||
+               (delay != 0.0 && api.SetReal(c, &delay_vr, 1, &delay) != fmi2OK) ||
+               api.EnterInitializationMode(c) != fmi2OK || api.ExitInitializationMode(c) != fmi2OK) {
         return 1;
     }
     for (k = k0; k < STEPS; k++) {

@@ -1,7 +1,8 @@
 """The win64 binaries: the DLLs export only the FMI functions and import only the Windows C
 runtime; the portable C master (fmu_build/examples/master.c), cross-compiled with mingw-w64
 and run under wine64, flies the drop and a manoeuvre like linux64 under fmpy (1e-9); a
-serialised state written by the Windows build continues in the Linux build, and back."""
+serialised state written by the Windows build continues in the Linux build, and back; each
+without and with the command delay (``delay_s`` 25 ms: the state carries the inputs' history)."""
 
 from __future__ import annotations
 
@@ -72,12 +73,20 @@ def _run_windows(wine, master, fmu_dir, *args) -> subprocess.CompletedProcess:
     return proc
 
 
+DELAYS = (0.0, 0.025)
+
+
+@pytest.fixture(scope="module", params=DELAYS, ids=["no_delay", "delay_25ms"])
+def delay(request):
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def windows_flight(wine, masters, work):
-    return _trace(_run_windows(wine, masters[1], work, "--trace").stdout)
+def windows_flight(wine, masters, work, delay):
+    return _trace(_run_windows(wine, masters[1], work, "--trace", "--delay", delay).stdout)
 
 
-def _fmpy_replay(fmu_dir, md, inputs: np.ndarray) -> np.ndarray:
+def _fmpy_replay(fmu_dir, md, inputs: np.ndarray, delay: float) -> np.ndarray:
     """The flight through fmpy on linux64, each step with the inputs the master applied."""
     from fmpy.fmi2 import FMU2Slave
 
@@ -85,7 +94,7 @@ def _fmpy_replay(fmu_dir, md, inputs: np.ndarray) -> np.ndarray:
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(fmu_dir), modelIdentifier="MirsAlioth", instanceName="replay")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
-    fmu.setReal([vr["z_start"]], [-0.5])
+    fmu.setReal([vr["z_start"], vr["delay_s"]], [-0.5, delay])
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     refs = [vr[f"omega[{i}]"] for i in range(1, 5)] + [vr["beta"]]
@@ -100,14 +109,14 @@ def _fmpy_replay(fmu_dir, md, inputs: np.ndarray) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
-def test_windows_master_agrees_with_linux_fmpy(windows_flight, fmu_dir, model_description):
+def test_windows_master_agrees_with_linux_fmpy(windows_flight, fmu_dir, model_description, delay):
     w = windows_flight
     assert w.shape == (300, 1 + 5 + 12 + 1)
     media = w[:, -1]
     assert list(dict.fromkeys(media.astype(int))) == [0, 1, 2]  # the drop into the water, then under water
     assert np.ptp(w[100:, 1 + 5 + 5]) > 0.5  # the manoeuvre turns (psi changes by more than 0.5 rad)
     assert np.ptp(w[100:, 1 + 5 + 2]) > 0.1  # and dives (z by more than 0.1 m)
-    linux = _fmpy_replay(fmu_dir, model_description, w[:, 1:6])
+    linux = _fmpy_replay(fmu_dir, model_description, w[:, 1:6], delay)
     assert np.array_equal(linux[:, -1], media)
     diff = np.max(np.abs(linux[:, :12] - w[:, 6:18]))
     assert diff <= TOL, diff
@@ -118,17 +127,18 @@ def _continuation(windows_flight, k: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("writer", ["windows", "linux"])
-def test_serialised_state_crosses_platforms(wine, masters, work, windows_flight, writer):
+def test_serialised_state_crosses_platforms(wine, masters, work, windows_flight, writer, delay):
     """The state at 1.5 s (under water, in the manoeuvre), serialised by one build and restored
-    by the other, continues as the uninterrupted flight does."""
-    k = 150
+    by the other, continues as the uninterrupted flight does. With the delay, the state at
+    2.01 s: the turn commanded at 2 s is still on its way (in the state's history)."""
+    k = 150 if delay == 0.0 else 201
     linux_master, windows_master = masters
-    state = work.parent / f"state-{writer}.bin"
+    state = work.parent / f"state-{writer}-{delay}.bin"
     if writer == "windows":
-        _run_windows(wine, windows_master, work, "--save", state.name, k)
+        _run_windows(wine, windows_master, work, "--save", state.name, k, "--delay", delay)
         rest = _trace(_run_linux(linux_master, work, "--load", state, "--trace").stdout)
     else:
-        _run_linux(linux_master, work, "--save", state, k)
+        _run_linux(linux_master, work, "--save", state, k, "--delay", delay)
         rest = _trace(_run_windows(wine, windows_master, work, "--load", state.name, "--trace").stdout)
     assert state.stat().st_size > 500 and state.read_bytes()[:8] == b"FMI2STAT"
     assert rest.shape[0] == 300 - k and abs(rest[0, 0] - (k + 1) * 0.01) < 1e-12
