@@ -75,6 +75,15 @@ DelayStatus delay_record(DelayLine *d, double t, const double *u, DelayAlloc all
     return DELAY_OK;
 }
 
+int delay_only(DelayLine *d, double t, const double *u) {
+    double *e;
+    if (d->n != 1) return 0;
+    e = d->buf + d->head * DELAY_WIDTH;
+    e[0] = t;
+    memcpy(e + 1, u, sizeof(double) * MODEL_ND);
+    return 1;
+}
+
 void delay_forget(DelayLine *d, double t, double delay) {
     const double limit = t + delay_slack(t);
     while (d->n >= 2 && delay_entry(d, 1)[0] + delay <= limit) {

@@ -49,6 +49,9 @@ const double *delay_entry(const DelayLine *d, size_t j);
 /* The command u set at time t (>= every entry's time): a new entry, replacing one at the same
  * time (a step retried after a rollback), none if u equals the last command. */
 DelayStatus delay_record(DelayLine *d, double t, const double *u, DelayAlloc alloc, DelayRelease release);
+/* Without a delay, with one entry kept: make it (t, u), as delay_forget and delay_record with
+ * delay 0 would (the fast path of a step without delay); returns 0 (nothing done) otherwise. */
+int delay_only(DelayLine *d, double t, const double *u);
 /* Forget the entries whose successor has reached the plant by time t with delay `delay`. */
 void delay_forget(DelayLine *d, double t, double delay);
 /* dst = src (dst's buffer reused or grown; src unchanged). */

@@ -34,6 +34,10 @@ static FmuStatus advance(FmuInstance *in, const FmuCall *f, double t_end, int st
     if (!(delay >= 0.0 && isfinite(delay)))
         return fmu_fail(in, "%s: expected an input delay >= 0 but %s gives %g s", f->name, MODEL_DELAY_NAME, delay);
     model_get_delayed_inputs(m, set);
+    if (delay == 0.0 && delay_only(line, m->d.time, set)) { /* no delay, the usual case: as set */
+        *rc = cosim_step(m, &in->cosim, t_end, stop_at_event, on_event, in, message, size);
+        return FMU_OK;
+    }
     delay_forget(line, m->d.time, delay);
     ds = delay_record(line, m->d.time, set, in->alloc, in->release);
     if (ds == DELAY_NO_MEMORY)
