@@ -127,3 +127,68 @@ def test_dependencies_follow_the_equations():
     assert set(dep.derivative_on_x[13]) == {2, 3, 4, 5, 6, 13} and 0 in dep.derivative_on_u[13]
     om = dep.initial["x"][13]
     assert om["u"] == (0,) and om["s"] == (12, spec.table.starts.index("lags_start_at_inputs"))
+
+
+def test_the_commands_are_delayed_by_delay_s():
+    spec = default_spec()
+    delayed = [v.name for v in spec.table.of_kind("input") if v.delay == "delay_s"]
+    assert delayed == ["omega[1]", "omega[2]", "omega[3]", "omega[4]", "beta"]  # not tau_ext
+    assert spec.delayed_inputs == (0, 1, 2, 3, 4) and plant_spec().delayed_inputs == (0, 1, 2, 3, 4)
+    assert "later" in spec.table["beta"].description and "later" not in spec.table["tau_ext[1]"].description
+    p = np.array([v.start for v in spec.table.of_kind("param")])
+    assert float(spec.delay(p)) == 0.0  # off by default
+    p[spec.table.params.index("delay_s")] = 0.04
+    assert float(spec.delay(p)) == 0.04 and float(spec.select(p)) == 0.0  # the rhs does not see it
+    assert paper_spec().delayed_inputs == () and "delay_s" not in paper_spec().table.params
+    assert float(paper_spec().delay(np.zeros(39))) == 0.0
+
+
+def test_check_rejects_a_delay_that_does_not_fit():
+    spec = default_spec()
+    x, u, p, _ = _symbols(spec)
+    with pytest.raises(SpecError, match="no input_delay Function"):
+        dataclasses.replace(spec, input_delay=None).check()
+    paper = paper_spec()
+    q = ca.SX.sym("p", paper.sizes["np"])
+    with pytest.raises(SpecError, match="delays no input"):
+        dataclasses.replace(paper, input_delay=ca.Function("input_delay", [q], [q[0]], ["p"], ["delay"])).check()
+    m = spec.table.params.index("m")
+    by_mass = ca.Function("input_delay", [p], [p[m] * 0.01], ["p"], ["delay"])
+    with pytest.raises(SpecError, match=r"depends on \['m'\], which the table does not name"):
+        dataclasses.replace(spec, input_delay=by_mass).check()
+    # an output fed through from a delayed input would not be delayed: refused (an output 'r'
+    # that is not the state r, so that the feedthrough may be checked)
+    rows = tuple(dataclasses.replace(v, state=None) if v.name == "r" else v for v in spec.table.variables)
+    spec = dataclasses.replace(spec, table=dataclasses.replace(spec.table, variables=rows))
+    y = spec.outputs(x, u, p)
+    feed = ca.Function("outputs", [x, u, p], [ca.vertcat(y[0:11], y[11] + 1e-3 * u[4])], ["x", "u", "p"], ["y"])
+    with pytest.raises(SpecError, match="output 'r' depends on a delayed input"):
+        dataclasses.replace(spec, outputs=feed).check()
+    tau = ca.Function("outputs", [x, u, p], [ca.vertcat(y[0:11], y[11] + 1e-3 * u[5])], ["x", "u", "p"], ["y"])
+    dataclasses.replace(spec, outputs=tau).check()  # tau_ext is not delayed: a feedthrough of it is fine
+
+
+def test_build_spec_rejects_two_delays():
+    from fmu_build.spec import build_spec
+
+    args = dict(rhs=paper_spec().rhs, outputs=paper_spec().outputs, indicators=paper_spec().indicators,
+                next_medium=paper_spec().next_medium, initial_state=paper_spec().initial_state)
+    with pytest.raises(SpecError, match=r"delayed by \['delay_s', 'tau_servo'\]: the FMU delays all"):
+        build_spec("Two", "two delays", **_full(args), states=paper_spec().table.states,
+                   inputs=paper_spec().table.inputs, output_names=paper_spec().table.outputs,
+                   starts=paper_spec().table.starts, delayed_inputs={"omega1": "delay_s", "beta": "tau_servo"})
+
+
+def _full(args):
+    """The paper spec's Functions widened back to the full parameter table (build_spec's input)."""
+    keep = [parameters.NAMES.index(n) for n in paper_spec().table.params]
+    p = ca.SX.sym("p", len(parameters.TABLE))
+    out = {}
+    for name, f in args.items():
+        ins = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+        k = f.name_in().index("p")
+        call = list(ins)
+        call[k] = p[keep]
+        ins[k] = p
+        out[name] = ca.Function(f.name(), ins, f.call(call), f.name_in(), f.name_out())
+    return out

@@ -104,3 +104,17 @@ def test_unit_parser():
 def test_docs_table_is_current():
     # regenerate with: alioth build-fmu --docs docs/fmu.md
     assert docs_are_current(ROOT / "docs" / "fmu.md")
+
+
+def test_delayed_inputs_are_checked():
+    from model.variables import DELAYED_INPUTS
+
+    rows = {v.name: v.delay for v in default_table().of_kind("input")}
+    assert [n for n, d in rows.items() if d] == ["omega[1]", "omega[2]", "omega[3]", "omega[4]", "beta"]
+    assert set(DELAYED_INPUTS.values()) == {"delay_s"}
+    with pytest.raises(VariableTableError, match="'omega9' is listed as a delayed input but is not an input"):
+        build_table(delays={"omega9": "delay_s"})
+    with pytest.raises(VariableTableError, match="delayed by 'm', which is not a parameter in s"):
+        build_table(delays={"beta": "m"})
+    with pytest.raises(VariableTableError, match="delayed by 'nope'"):
+        build_table(delays={"beta": "nope"})

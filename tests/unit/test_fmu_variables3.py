@@ -53,3 +53,12 @@ def test_elements_must_be_contiguous_and_declared():
     unknown = [dataclasses.replace(s, array="thrust") if s.model_name == "beta" else s for s in SIGNALS]
     with pytest.raises(VariableTableError, match="array 'thrust'.*does not declare"):
         fmi3_variables(build_table(signals=unknown), 4)
+
+
+def test_a_delayed_array_says_so_and_its_elements_must_agree():
+    table = default_table()
+    omega = next(v for v in fmi3_variables(table, 4) if v.name == "omega")
+    assert omega.delay == "delay_s" and "later" in omega.description
+    rows = tuple(dataclasses.replace(v, delay=None) if v.name == "omega[2]" else v for v in table.variables)
+    with pytest.raises(VariableTableError, match="differs from 'omega\\[1\\]'.*delay"):
+        fmi3_variables(dataclasses.replace(table, variables=rows), 4)
