@@ -61,8 +61,9 @@ static FmuStatus advance(FmuInstance *in, const FmuCall *f, double t_end, int st
         model_set_delayed_inputs(m, delay_entry(line, j) + 1);
         switches = m->d.n_switch;
         *rc = cosim_step(m, &in->cosim, b, stop_at_event, on_event, in, message, size);
-        /* a medium change at the end of a piece is one before the step's end */
-        if (*rc == COSIM_OK && stop_at_event && m->d.n_switch != switches && b < t_end) *rc = COSIM_EVENT;
+        /* a medium change located at the end of a piece is one before the step's end */
+        if (*rc == COSIM_OK && stop_at_event && b < t_end && m->d.n_switch != switches && m->d.t_switch == b)
+            *rc = COSIM_EVENT;
     }
     model_set_delayed_inputs(m, set);
     if (*rc == COSIM_OK) delay_forget(line, t_end, delay);
