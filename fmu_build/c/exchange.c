@@ -19,8 +19,13 @@ void fmu_update_discrete(FmuInstance *in) {
 }
 
 FmuStatus fmu_warn_input_delay(FmuInstance *in, const FmuCall *f) {
+#if MODEL_ND == 0
+    (void)in;
+    (void)f;
+    return FMU_OK;
+#else
     double delay;
-    if (MODEL_ND == 0 || in->iface != FMU_ME) return FMU_OK;
+    if (in->iface != FMU_ME) return FMU_OK;
     delay = model_input_delay(&in->model);
     if (!(delay > 0.0)) in->delay_warned = 0.0; /* off: a delay set again is warned about again */
     if (!(delay > 0.0) || delay == in->delay_warned) return FMU_OK;
@@ -30,6 +35,7 @@ FmuStatus fmu_warn_input_delay(FmuInstance *in, const FmuCall *f) {
             "owns the inputs): the inputs act at once; delay them in the master, or use co-simulation",
             f->name, MODEL_DELAY_NAME, delay);
     return FMU_WARNING;
+#endif
 }
 
 FmuStatus fmu_set_time(FmuInstance *in, const FmuCall *f, double time) {

@@ -47,6 +47,15 @@ typedef struct {
 
 #include "model_vars.h" /* generated: sizes, GUID, solver setting indices */
 
+/* A model whose inputs co-simulation delays says how many in its model_vars.h (and which, in
+ * model_table.h); one that does not delays none, and needs not provide the model_*delay*
+ * functions below. */
+#ifndef MODEL_ND
+#define MODEL_ND 0
+#define MODEL_ND_ALLOC 1
+#define MODEL_DELAY_NAME ""
+#endif
+
 /* Everything that determines the future of an instance: plain values, no pointers, so an
  * FMU state is a copy of it and its serialisation is field by field. */
 typedef struct {

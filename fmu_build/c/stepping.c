@@ -21,15 +21,16 @@ static void on_event(void *ctx, double t, int from, int to) {
 static FmuStatus advance(FmuInstance *in, const FmuCall *f, double t_end, int stop_at_event, CosimStatus *rc,
                          char *message, size_t size) {
     Model *m = &in->model;
+#if MODEL_ND == 0
+    (void)f;
+    *rc = cosim_step(m, &in->cosim, t_end, stop_at_event, on_event, in, message, size);
+    return FMU_OK;
+#else
     DelayLine *line = &in->delay;
     double set[MODEL_ND_ALLOC], delay;
     DelayStatus ds;
     size_t j = 0;
     int switches;
-    if (MODEL_ND == 0) {
-        *rc = cosim_step(m, &in->cosim, t_end, stop_at_event, on_event, in, message, size);
-        return FMU_OK;
-    }
     delay = model_input_delay(m);
     if (!(delay >= 0.0 && isfinite(delay)))
         return fmu_fail(in, "%s: expected an input delay >= 0 but %s gives %g s", f->name, MODEL_DELAY_NAME, delay);
@@ -68,6 +69,7 @@ static FmuStatus advance(FmuInstance *in, const FmuCall *f, double t_end, int st
     model_set_delayed_inputs(m, set);
     if (*rc == COSIM_OK) delay_forget(line, t_end, delay);
     return FMU_OK;
+#endif
 }
 
 FmuStatus fmu_do_step(FmuInstance *in, const FmuCall *f, double t, double h, int stop_at_event, int rollback,
