@@ -105,11 +105,14 @@ static const VarInfo *delay_row(void) {
     return MODEL_ND > 0 ? row_named(MODEL_DELAY_NAME) : NULL;
 }
 
-/* The row of the first delayed input, or NULL. */
+/* The row of the first delayed input, or NULL (a model without delayed inputs need not
+ * declare MODEL_DELAYED_INPUTS). */
 static const VarInfo *delayed_input_row(void) {
+#if MODEL_ND > 0
     int i;
-    for (i = 0; MODEL_ND > 0 && i < MODEL_NVARS; i++)
+    for (i = 0; i < MODEL_NVARS; i++)
         if (MODEL_VARS[i].kind == KIND_INPUT && MODEL_VARS[i].index == MODEL_DELAYED_INPUTS[0]) return &MODEL_VARS[i];
+#endif
     return NULL;
 }
 
