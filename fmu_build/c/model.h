@@ -47,6 +47,21 @@ typedef struct {
 
 #include "model_vars.h" /* generated: sizes, GUID, solver setting indices */
 
+/* A model whose inputs co-simulation delays says how many in its model_vars.h (and which, in
+ * model_table.h); one that does not delays none, and needs not provide the model_*delay*
+ * functions below. */
+#ifndef MODEL_ND
+#define MODEL_ND 0
+#define MODEL_ND_ALLOC 1
+#define MODEL_DELAY_NAME ""
+#endif
+
+/* A model without model exchange (a sampled controller: co-simulation only) says so in its
+ * model_vars.h; the plant's has both interfaces. */
+#ifndef MODEL_HAS_MODEL_EXCHANGE
+#define MODEL_HAS_MODEL_EXCHANGE 1
+#endif
+
 /* Everything that determines the future of an instance: plain values, no pointers, so an
  * FMU state is a copy of it and its serialisation is field by field. */
 typedef struct {
@@ -72,7 +87,8 @@ typedef struct {
     double ind[MODEL_NZ_ALLOC];
     double pre[MODEL_NW_ALLOC];      /* the rhs' parts without the state, at the current u, p, medium */
     int variant;                     /* the rhs variant the parameters select (derived from d.p) */
-    int ok_x, ok_xdot, ok_y, ok_ind, ok_pre, ok_variant; /* cache flags: set while the value is current */
+    double delay;                    /* the input delay the parameters give, s (derived from d.p) */
+    int ok_x, ok_xdot, ok_y, ok_ind, ok_pre, ok_variant, ok_delay; /* cache flags: set while the value is current */
     const double *arg[MODEL_SZ_ARG];
     double *res[MODEL_SZ_RES];
     long long int iw[MODEL_SZ_IW_ALLOC];
@@ -96,6 +112,11 @@ void model_invalidate(Model *m);
 double model_get_real(Model *m, const VarInfo *v, int k);
 int model_get_integer(Model *m, const VarInfo *v);
 void model_set_real(Model *m, const VarInfo *v, int k, double value);
+/* An Integer input (a sampled model's medium); the caller has checked its bounds. */
+void model_set_integer(Model *m, const VarInfo *v, int value);
+/* 1 if the parameters cannot be used together (a reason naming the parameter written into
+ * why), else 0; checked at the end of initialisation. */
+int model_check_parameters(Model *m, char *why, size_t size);
 
 /* End of initialisation: the states stop following the start values. */
 void model_finish_initialization(Model *m);
@@ -119,6 +140,15 @@ int model_variant(Model *m);
 /* Number of states the current variant integrates: states 0 .. n - 1; the others have a
  * derivative that is structurally zero in this variant (they are frozen). */
 int model_active_states(Model *m);
+
+/* The input delay (s) the generated input_delay function gives for the current parameters
+ * (evaluated once after each parameter change): by how much co-simulation delays the
+ * MODEL_ND inputs MODEL_DELAYED_INPUTS of model_table.h. */
+double model_input_delay(Model *m);
+/* The delayed inputs' values (MODEL_ND of them, in that order): read into out; write from
+ * values (what depends on the inputs is recomputed). */
+void model_get_delayed_inputs(const Model *m, double *out);
+void model_set_delayed_inputs(Model *m, const double *values);
 
 /* Evaluations at a given state with the current inputs, parameters and medium (no cache).
  * model_rhs returns 0 if every derivative is finite, else 1 + the index of the first
