@@ -166,7 +166,7 @@ def wrong(log: FlightLog, name: str) -> FlightLog:
 # --- the margins ---------------------------------------------------------------------------------
 
 def summary(results) -> dict:
-    """The statistics of :func:`analysis.gap.sanity.check_log` that the margins are stated in."""
+    """The statistics of :func:`analysis.gap.checks.refusals.check_log` that the margins are stated in."""
     by = {r.name: r for r in results}
     rels = [v for n in ("position_kinematics", "attitude_kinematics") for v in by[n].statistics.values()
             if isinstance(v, dict) and v.get("tested")]
