@@ -4,7 +4,7 @@ VENV := .venv
 STAMP := $(VENV)/.installed
 BIN := $(VENV)/bin
 
-.PHONY: demo test bench fmu clean
+.PHONY: demo test test-fast validate bench fmu clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -31,7 +31,19 @@ demo: build/MirsAlioth.fmu build/MirsAliothMission.ssp
 	$(BIN)/alioth diagnose out/flight.csv --json out/diagnosis.json --report out/diagnosis.html
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -n auto --dist loadfile
+	$(BIN)/python -m pytest -n auto --dist loadfile -m "not validate"
+
+# for iterating: everything but the slow tests, under 2 minutes on 2 cores
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -n auto --dist loadfile -m "not validate and not slow"
+
+# what does not fit in make test: the whole foreign world and the own world at more draws,
+# asserted; then the sealed world's table at a seed drawn afresh (it only measures)
+validate: $(STAMP)
+	$(BIN)/python -m pytest -n auto --dist loadfile -m validate
+	mkdir -p out
+	$(BIN)/python -m tests.foreign.table --seed fresh --markdown out/foreign_table.md --json out/foreign_table.json
+	$(BIN)/python -m tests.sealed.table --seed fresh --markdown out/sealed_table.md --json out/sealed_table.json
 
 bench: build/MirsAlioth.fmu
 	$(BIN)/python -m bench.run

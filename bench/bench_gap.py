@@ -10,7 +10,7 @@ warm-up run that fills the compiled-function cache. The logs are made once and k
   flown 36 times back to back (each flight starting where the last ended, its own dither),
   360 001 samples at 100 Hz.
 
-Targets (issue 5): 100 s log <= 20 s; 1-hour log <= 5 min and <= 4 GB peak memory.
+Targets (issue 17): 100 s log <= 12 s; 1-hour log <= 3 min and <= 4 GB peak memory.
 """
 
 from __future__ import annotations
@@ -77,8 +77,8 @@ def run() -> list[dict]:
     print(f"[bench_gap] 100 s: {r100['process_s']:.1f} s ({r100['verdict']}); 1 h: {r1h['process_s']:.1f} s, "
           f"{r1h['peak_gb']:.2f} GB ({r1h['verdict']})", file=sys.stderr)
     return [
-        _row("diagnose_100s_s", r100["process_s"], "s", 20.0, r100["process_s"] <= 20.0),
-        _row("diagnose_1h_s", r1h["process_s"], "s", 300.0, r1h["process_s"] <= 300.0),
+        _row("diagnose_100s_s", r100["process_s"], "s", 12.0, r100["process_s"] <= 12.0),
+        _row("diagnose_1h_s", r1h["process_s"], "s", 180.0, r1h["process_s"] <= 180.0),
         _row("diagnose_1h_peak_gb", r1h["peak_gb"], "GB", 4.0, r1h["peak_gb"] <= 4.0),
     ]
 

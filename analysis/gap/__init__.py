@@ -19,7 +19,7 @@ object forward and imports only from the stages before it (``tests/unit/test_lay
    residuals and their floor, the residual map and spectra, the segments. Object: the
    :class:`~analysis.gap.evidence.evidence.Evidence`;
 4. :mod:`~analysis.gap.causes`: the library of candidates, the fits, the ceiling, the
-   attribution, the timing, the re-simulation (shrink, naming), the remainder, the look-alikes,
+   attribution, the re-simulation (shrink, naming), the dictionary and the remainder, the look-alikes,
    the judgement. Object: the :class:`~analysis.gap.causes.attribution.Attribution`;
 5. :mod:`~analysis.gap.output`: the JSON, the HTML report, the calibrated FMU.
 

@@ -20,14 +20,17 @@ def register(sub, name: str) -> None:
         p.add_argument("--effect", required=True, metavar="NAME[,NAME...]",
                        help="effects to switch on: none, or names of the library "
                             "(quadratic_damping, air_drag, beta_hydrodynamics, motor_lag, servo_lag, "
-                            "partial_submersion, surface_thrust_loss, parameter_error) or the extension "
-                            "surface_waves, separated by commas")
+                            "partial_submersion, surface_thrust_loss, surface_switching, command_delay, "
+                            "parameter_error) or the extension surface_waves, separated by commas")
         p.add_argument("--out", required=True, metavar="LOG.csv", help="the log to write")
         p.add_argument("--seed", type=int, default=0, help="seed of the dither and the noise (default 0)")
         p.add_argument("--repeat", type=int, default=1, metavar="N",
                        help="fly the mission N times back to back into one log (default 1)")
         p.add_argument("--measured", action="store_true",
                        help="also log measured motor speeds omega_meas1..4 and tilt beta_meas")
+        p.add_argument("--truth", action="append", default=[], metavar="NAME=VALUE",
+                       help="a truth-plant parameter other than the effects' defaults (repeatable), e.g. "
+                            "--truth tau_m_air=0.03: the value is in the truth sidecar")
         p.set_defaults(func=_synth)
     elif name == "diagnose":
         from analysis.params_cli import add_param_option
@@ -108,7 +111,7 @@ def _read(args, checks=None, validated: bool = True):
     from .log.px4 import OMEGA_SCALE
     from .log.read import is_ulog, read_log
     from .log.ulog import read_ulog
-    from .log.validate import validate
+    from .log.validate import validate, with_pieces
 
     path = Path(args.log)
     if is_ulog(path):
@@ -116,6 +119,7 @@ def _read(args, checks=None, validated: bool = True):
         log = read_ulog(path, omega_scale=scale, beta=args.beta, tilt_channel=args.tilt_channel)
         if validated:
             validate(log, checks)
+            log = with_pieces(log, checks)
         return log, "ulog"
     given = [o for o, v in (("--omega-scale", args.omega_scale), ("--beta", args.beta),
                             ("--tilt-channel", args.tilt_channel)) if v is not None]
@@ -131,6 +135,8 @@ def _say(lines) -> None:
 
 
 def _synth(args) -> int:
+    from model.parameters import Parameters
+
     from .log.synth import parse_effects, synth, write_synth
 
     effects = parse_effects(args.effect)
@@ -139,7 +145,17 @@ def _synth(args) -> int:
     out = Path(args.out)
     if out.parent and not out.parent.exists():
         raise ValueError(f"--out: folder {str(out.parent)!r} does not exist")
-    result = synth(effects, seed=args.seed, repeat=args.repeat, measured=args.measured)
+    truth = {}
+    for item in args.truth:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--truth expects NAME=VALUE but got {item!r}")
+        try:
+            truth[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--truth {name.strip()}: {value!r} is not a number") from None
+    Parameters().replace(**truth)  # an unknown name or a value out of its domain is named here
+    result = synth(effects, seed=args.seed, repeat=args.repeat, measured=args.measured, plant=truth)
     side = write_synth(result, out)
     log = result.log
     print(f"alioth synth: wrote {out} ({len(log)} rows, {log.duration:.1f} s, effects: "

@@ -23,15 +23,18 @@ the objects of the stages before it):
    extrapolation hold-out (:func:`~analysis.gap.evidence.segments.make_segments`). Object: the
    :class:`~analysis.gap.evidence.evidence.Evidence`.
 4. **the causes** (:mod:`analysis.gap.causes`): every candidate of the library fitted and scored
-   on held-out segments, the causes selected and the verdict, with the black-box ceiling
-   (:func:`~analysis.gap.causes.attribution.attribute`); a lag not named where a pure command
-   delay explains as much (:func:`~analysis.gap.causes.timing.check_delay`); held-out windows
-   re-simulated, a cause named only if it shrinks that gap by
-   :data:`~analysis.gap.causes.attribution.CAUSE_SHRINK` (:func:`~analysis.gap.causes.naming.name_causes`);
-   what keeps the verdict from ``explained`` (values outside their plausible ranges, a periodic
-   remainder) and the look-alikes (:func:`~analysis.gap.causes.judgement.judge`); the lags fitted
-   to measured actuator signals (:func:`~analysis.gap.causes.measured.fit_measured`). Object:
-   the :class:`~analysis.gap.causes.attribution.Attribution`.
+   on held-out segments, the causes selected forward, each judged by what it adds over the
+   causes before it, held out, and named only if re-simulating the held-out windows where it
+   acts brings the simulation closer (:func:`~analysis.gap.causes.attribution.attribute`,
+   :class:`~analysis.gap.causes.naming.Resimulator`); where the flight fits another switching
+   law than the model's at the surface, that law is judged first as the cause
+   ``surface_switching``, on the evidence with the surface band in, and the other causes after
+   it, with it (:func:`_with_its_law`); what the gap the causes leave depends on
+   (:mod:`~analysis.gap.causes.dictionary`); what keeps the verdict from ``explained``
+   (values outside their plausible ranges, a periodic remainder) and the look-alikes
+   (:func:`~analysis.gap.causes.judgement.judge`); the lags fitted to measured actuator signals
+   (:func:`~analysis.gap.causes.measured.fit_measured`). Object: the
+   :class:`~analysis.gap.causes.attribution.Attribution`.
 5. **the output** (:mod:`analysis.gap.output`): the JSON
    (:func:`~analysis.gap.output.record.diagnosis_json`), the HTML report, the calibrated FMU.
 
@@ -42,23 +45,26 @@ stage objects); :meth:`Diagnosis.to_json` is the JSON of CONTRACTS (with extra k
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from model.parameters import Parameters
 
-from .causes.attribution import Attribution, attribute
-from .causes.fitting import FitContext
+from .causes.attribution import CAUSE_SHRINK, Attribution, Test, attribute
+from .causes.fitting import FitContext, fit_candidate
 from .causes.judgement import judge
+from .causes.library import LIBRARY, Candidate
 from .causes.measured import fit_measured
-from .causes.naming import name_causes
-from .causes.timing import check_delay
+from .causes.naming import Resimulator
 from .checks.refusals import Refusals, refuse
 from .evidence.evidence import Evidence
 from .evidence.prepare import prepare
 from .evidence.residuals import residuals
 from .evidence.segments import make_segments
-from .evidence.switching import check_switching
+from .evidence.switching import TRUST_PER_ROOT, check_switching
 from .evidence.where import where_map
 from .log.flightlog import FlightLog
 from .log.surface import Surface
@@ -199,25 +205,123 @@ def diagnose(log: FlightLog, params: Parameters | None = None, settings: Setting
     engine = Engine()
     prep = prepare(log, P, st.kernel_s)
     prep, switching = check_switching(prep, engine)
-    res = residuals(prep, engine, st.noise)
-    timings["residuals"] = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    wm = where_map(prep, res)
-    seg = make_segments(prep, st.segment_s, st.n_folds, max_samples=st.max_fit_samples)
-    evidence = Evidence(prep, res, switching, wm, seg, engine)
-    timings["where"] = time.perf_counter() - t1
+    evidence = _evidence(prep, switching, engine, st)
+    timings["evidence"] = time.perf_counter() - t0
     # 4. the causes
     t1 = time.perf_counter()
-    ctx = FitContext(evidence, evidence.where.mask)
-    att = attribute(ctx, with_ceiling=st.ceiling)
-    att.delay = check_delay(ctx, att)
+    att, band = (None, None) if switching.trusted else _with_its_law(prep, switching, engine, st)
+    if att is None:
+        ctx = FitContext(evidence, evidence.where.mask)
+        att = attribute(ctx, Resimulator(evidence, st.window_s, st.max_windows), with_ceiling=st.ceiling)
+        if band is not None:
+            _unexplained_at_the_surface(att, band, switching, st)
     timings["attribution"] = time.perf_counter() - t1
     t1 = time.perf_counter()
-    att.shrink = name_causes(att, evidence, st.window_s, st.max_windows)
-    timings["shrink"] = time.perf_counter() - t1
-    t1 = time.perf_counter()
-    att.implausible, att.lookalikes = judge(att, evidence)
-    att.measured = fit_measured(evidence.prep)
+    att.implausible, att.lookalikes = judge(att, att.evidence)
+    if log.meta.get("pieces"):
+        spans = ", ".join(f"{a:.2f}-{b:.2f}" for a, b in log.meta["pieces"])
+        att.notes.append(f"the log has gaps longer than {log.meta['max_gap']:g} s: its {len(log.meta['pieces'])} "
+                         f"pieces ({spans} s) are diagnosed together, each gap a break")
+    att.measured = fit_measured(att.evidence.prep)
     timings["judgement"] = time.perf_counter() - t1
     timings["total"] = time.perf_counter() - t0
-    return Diagnosis(log, surface, checks, evidence, att, P, timings)
+    return Diagnosis(log, surface, checks, att.evidence, att, P, timings)
+
+
+def _evidence(prep, switching, engine: Engine, st: Settings) -> Evidence:
+    """The evidence of a prepared log: residuals, their floor, the map, the segments."""
+    res = residuals(prep, engine, st.noise)
+    wm = where_map(prep, res)
+    seg = make_segments(prep, st.segment_s, st.n_folds, max_samples=st.max_fit_samples)
+    return Evidence(prep, res, switching, wm, seg, engine)
+
+
+def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution | None:
+    """Where the flight fits another switching law than the model's at the surface
+    (``switching.trusted`` false): that law judged as the cause ``surface_switching``, and, if
+    it is named, the other causes selected after it, every later fit and re-simulation with it.
+
+    The law is chosen among the switching check's plausible laws on the chunks of the surface
+    band (:func:`~analysis.gap.evidence.switching.check_switching`), fold by fold on the training
+    folds' chunks; it must beat the model's own law on the held-out chunks by
+    ``TRUST_PER_ROOT sqrt(n)`` in chi-square, and, in the model, shrink the held-out simulation
+    gap where it acts (windows that cross the surface) by ``CAUSE_SHRINK``. None if it is not
+    named: the band then stays out (and the band's evidence is returned beside, where it holds a
+    gap: ``(None, evidence)``)."""
+    evidence = _evidence(prep.trusting_band(), switching, engine, st)
+    if not evidence.where.significant or switching.chunk_rows is None:
+        return None, None
+    seg = evidence.seg
+    fold = np.full(prep.n - 1, -2)
+    for s in range(len(seg)):
+        fold[seg.start[s]:seg.stop[s]] = seg.fold[s]
+    chunk_fold = fold[switching.chunk_rows]
+    names = list(switching.laws)  # "model" first
+    chi = np.array([switching.chunk_chi2[n] for n in names])
+    cv = chunk_fold >= 0
+
+    def best_without(f):
+        train = cv & (chunk_fold != f) if f is not None else cv
+        return int(np.argmin(chi[:, train].sum(axis=1))) if train.any() else 0
+
+    gain, n_held, fold_laws = 0.0, 0, []
+    for f in range(seg.n_folds):
+        held = cv & (chunk_fold == f)
+        b = best_without(f)
+        fold_laws.append(names[b])
+        gain += float(chi[0, held].sum() - chi[b, held].sum())
+        n_held += int(held.sum())
+    margin = TRUST_PER_ROOT * math.sqrt(max(n_held, 1))
+    best = names[best_without(None)]
+    if best == "model" or gain <= margin:
+        return None, evidence
+    ctx = FitContext(evidence, evidence.where.mask)
+    resim = Resimulator(evidence, st.window_s, st.max_windows, through_surface=True)
+    # the check's law (fold by fold), and the library's search for the law on the band's evidence
+    # (its width and centre fitted): the one that shrinks the simulation across the surface most
+    grid = fit_candidate(ctx, Candidate("surface_switching", fixed=_law_point(switching.laws[best], prep.params),
+                                        effects=("surface_switching",), support=("surface",)))
+    grid.fold_params = [dict(_law_point(switching.laws[n], prep.params)) for n in fold_laws]
+    fitted = fit_candidate(ctx, LIBRARY["surface_switching"])
+    tried = [(resim.increment(law, None), law) for law in (grid, fitted)]
+    shrunk, law = max(tried, key=lambda p: p[0])
+    evidence.meta["switching_law"] = {"law": best, "shrink": shrunk}
+    if shrunk < CAUSE_SHRINK:
+        return None, evidence
+    if law is fitted:
+        best = ", ".join(f"{k} = {v * 1e3:.1f} mm" for k, v in fitted.params.items()
+                         if k in fitted.candidate.refined(fitted.params))
+    att = attribute(ctx, resim, with_ceiling=st.ceiling, start=[law])
+    att.tests.insert(0, Test("surface_switching", law.held_out_explained, gain / math.sqrt(12.0 * max(n_held, 1)),
+                             0.0, None, True, f"the law '{best}' beats the model's on the held-out chunks of the "
+                             f"surface band by {gain:.0f} in chi-square (margin {margin:.0f}, {n_held} chunks)"))
+    att.shrinks.setdefault("surface_switching", shrunk)
+    att.increments.setdefault("surface_switching", law.held_out_explained)
+    how = ("the library's search on the band's training segments" if law is fitted
+           else "the plausible law that fits the other folds' crossings best")
+    att.notes.append(f"at the surface the flight follows another switching law than the model's: {best} "
+                     f"(surface_switching: {how}, checked on each fold's crossings and re-simulated across the "
+                     f"surface)")
+    return att, evidence
+
+
+def _unexplained_at_the_surface(att: Attribution, band: Evidence, switching, st: Settings) -> None:
+    """The surface band holds a gap that no switching law of the library reproduces (none was
+    named) and the flight has no other gap: it is ``unexplained``, its map the band's, and said
+    (where the flight has other gaps, the judgement says the band was left out)."""
+    if att.verdict != "no_gap":  # the judgement says the band was left out
+        return
+    tried = band.meta.get("switching_law")
+    how = (f"re-simulated across the surface, the best of them ({tried['law']}) shrinks the gap by "
+           f"{tried['shrink']:.0%}" if tried else "none beats the model's on the held-out crossings")
+    att.notes.append(f"a gap at the surface: the flight fits another switching law better than the model's "
+                     f"(best: {switching.best}), but no law of the library reproduces its crossings ({how}); "
+                     f"it is unexplained")
+    att.verdict, att.evidence = "unexplained", band
+    att.shrink = Resimulator(band, st.window_s, st.max_windows).gap(None)
+
+
+def _law_point(overrides: dict, P) -> tuple:
+    """The switching law's four parameters (``z_delta z_hyst w_switch d_switch``) of a plausible
+    law's overrides."""
+    return tuple((n, float(overrides.get(n, P[n]))) for n in ("z_delta", "z_hyst", "w_switch", "d_switch"))

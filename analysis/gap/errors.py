@@ -24,6 +24,7 @@ __all__ = [
     "FrameError",
     "KinematicsError",
     "GravityError",
+    "SurfaceError",
     "EffectNameError",
 ]
 
@@ -103,6 +104,13 @@ class KinematicsError(RefusedLogError):
 
 class GravityError(RefusedLogError):
     """The vertical motion contradicts gravity and the thrust of the commanded motor speeds."""
+
+
+class SurfaceError(RefusedLogError):
+    """The surface the log states (a CSV's ``z = 0``, or ``--surface-z``) contradicts where its
+    dynamics put the water surface (:func:`analysis.gap.log.surface.resolve_surface`)."""
+
+    check = "surface"
 
 
 class EffectNameError(ValueError):

@@ -34,7 +34,8 @@ CASES = {
     "time_order": (lambda f: f.assign(t=f["t"].where(f.index != 900, f["t"][899])), "does not increase strictly at data row 901"),
     "degrees": (lambda f: f.assign(phi=np.degrees(f["phi"]), theta=np.degrees(f["theta"]), psi=np.degrees(f["psi"])),
                 "look like degrees"),
-    "gap": (lambda f: f.drop(index=range(2000, 2030)), "gap of 0.31 s in the samples"),
+    "gap": (lambda f: f.drop(index=[i for i in f.index if 0 < i % 300 <= 31]),
+            "no piece of the log between its gaps longer than 0.1 s lasts 5 s"),
     "short": (lambda f: f.iloc[:1000], "too short"),
     "medium": (lambda f: f.assign(medium=np.where(f["z"] < 0, "water", "air")), "the medium cannot be derived"),
 }

@@ -1,30 +1,13 @@
-"""The gap diagnosis on synthetic logs whose effect is withheld (emcee-style statistical tests).
+"""The gap diagnosis on synthetic logs: the cases beside one effect at a random truth
+(``test_gap_own_world.py``).
 
 Each log is made by ``alioth synth --effect E --seed S`` (the standard mission flown closed loop
-on the truth plant with E switched on, dithered commands, sensor noise) and diagnosed by
-``alioth diagnose`` WITHOUT being told E. Each test asserts that the tool names the effect, the
-fitted parameters lie within the stated tolerance of the truth (``model.effects.TRUTH``), the
-simulation error on held-out windows shrinks by at least 0.6 once the effect is added, and the
-residual map is led by the medium and DOF where the effect acts.
-
-Identifiable from the standard mission (the tolerances below follow from it):
-
-* quadratic_damping: Z_ww (heave speeds up to 0.35 m/s underwater, 1 m/s at the plunge) within
-  a few per cent; X_uu (surge underwater below 5 cm/s), Y_vv, K_pp, M_qq, N_rr (small rates)
-  only weakly: they scatter by tens of per cent between seeds, so only their sign and order of
-  magnitude are checked.
-* air_drag, beta_hydrodynamics, servo_lag, partial_submersion: every parameter.
-* motor_lag: Q_max_water well; tau_m_water within 20 % and tau_m_air within 25 % (the state of
-  propellers entering the water still spinning at air speeds depends on the entry time, known
-  to a few ms from the noisy depth).
-* surface_thrust_loss: eta_out and w_surf, from the take-offs only; eta_in NOT (the controller
-  idles the propellers while they enter the water, so there is no thrust to lose). The mission
-  has a single take-off, and an effect seen once cannot be validated on held-out segments:
-  this log flies the mission twice (``--repeat 2``).
-* surface_switching (propellers that bite only once their hubs are 3 cm deep, each on its own
-  depth): d_switch; w_switch (the blend's width) only weakly. Like the thrust loss it is seen at
-  the take-off only: the log flies the mission twice.
-* parameter_error: all seven (m, I_xxf, I_yyf, I_zzf, z_gf, K_0T, K_1T).
+on the truth plant with E switched on at ``model.effects.TRUTH``, dithered commands, sensor
+noise) and diagnosed by ``alioth diagnose`` WITHOUT being told E: no effect is ``no_gap``; an
+effect outside the library is not explained by a wrong cause; two effects are both named; a
+parameter error is not a missing term; a library effect beside an unmodelled one is
+``partly_explained``; every log passes the refusal checks with margins; a periodic remainder is
+named; look-alikes are reported; every named cause shrinks the gap where it acts.
 
 Logs are synthesised once per module (one seed each) and cached on disk for the session.
 """
@@ -36,7 +19,6 @@ import json
 import pytest
 
 from analysis.cli import main
-from model.effects import EFFECTS, TRUTH
 
 SEEDS = {  # fixed seeds, distinct per log
     "none": 11, "quadratic_damping": 12, "air_drag": 13, "beta_hydrodynamics": 14, "motor_lag": 15,
@@ -46,34 +28,6 @@ SEEDS = {  # fixed seeds, distinct per log
 }
 REPEAT = {"surface_thrust_loss": 2, "surface_switching": 2}
 
-#: relative tolerance per fitted parameter; None: weakly identifiable, only 0 <= fit <= 3 truth
-#: (their scatter between seeds is tens of per cent: see the module docstring)
-TOLERANCE = {
-    "quadratic_damping": {"Z_ww": 0.05, "Y_vv": None, "K_pp": None, "M_qq": None, "N_rr": None, "X_uu": None},
-    "air_drag": {"X_uu_air": 0.1, "Y_vv_air": 0.1, "Z_ww_air": 0.1},
-    "beta_hydrodynamics": {"c_unit": 0.05},
-    "motor_lag": {"tau_m_air": 0.25, "tau_m_water": 0.2, "Q_max_water": 0.1},
-    "servo_lag": {"tau_servo": 0.05},
-    "partial_submersion": {"h_sub": 0.1},
-    "surface_thrust_loss": {"eta_out": 0.3, "w_surf": 0.3, "eta_in": None},
-    "surface_switching": {"d_switch": 0.2, "w_switch": None},
-    "command_delay": {"delay_s": 0.1},
-    "parameter_error": {"m": 0.02, "I_xxf": 0.1, "I_yyf": 0.1, "I_zzf": 0.15, "z_gf": 0.1, "K_0T": 0.03,
-                        "K_1T": 0.05},
-}
-#: media and DOFs where each effect acts: the first entry of ``where`` must be one of them
-ACTS = {
-    "quadratic_damping": ({"water", "transition"}, set("uvwpqr")),
-    "air_drag": ({"air"}, set("uvw")),
-    "beta_hydrodynamics": ({"water", "transition"}, set("uvwpqr")),
-    "motor_lag": ({"air", "transition", "water"}, set("uvwpqr")),
-    "servo_lag": ({"water", "transition"}, set("uvwpqr")),
-    "partial_submersion": ({"transition"}, {"w"}),
-    "surface_thrust_loss": ({"transition"}, {"w"}),
-    "surface_switching": ({"transition"}, {"w"}),
-    "command_delay": ({"air", "transition", "water"}, set("uvwpqr")),
-    "parameter_error": ({"air", "transition", "water"}, {"w", "p", "q", "r"}),
-}
 MIN_SHRINK = 0.6
 
 
@@ -97,28 +51,6 @@ def diagnosed(tmp_path_factory):
         return cache[name]
 
     return get
-
-
-@pytest.mark.parametrize("effect", EFFECTS)
-def test_effect_is_named_fitted_and_closes_the_gap(diagnosed, effect):
-    result, truth = diagnosed(effect)
-    assert result["verdict"] == "explained", result["tests"]
-    assert result["cause"] == effect
-    assert result["causes"] == [effect]
-    fitted = result["model"]["params"]
-    for name, tol in TOLERANCE[effect].items():
-        true = TRUTH[effect][name]
-        assert truth["truth"][name] == true
-        if tol is None:
-            assert 0.0 <= fitted[name] <= 3.0 * true, (name, fitted[name], true)
-        else:
-            assert abs(fitted[name] - true) <= tol * abs(true), (name, fitted[name], true, tol)
-    assert result["gap"]["shrink"] >= MIN_SHRINK, result["gap"]
-    media, dofs = ACTS[effect]
-    lead = result["where"][0]
-    assert lead["medium"] in media and lead["dof"] in dofs, result["where"][:3]
-    best = result["candidates"][0]
-    assert best["name"] == effect and best["held_out_explained"] >= 0.8
 
 
 def test_no_effect_is_no_gap(diagnosed):

@@ -43,7 +43,10 @@ _P = Parameters()
 _K1M = _P["K_1M"]
 
 #: effect -> parameter -> (low, high): the truth is drawn uniformly (log-uniformly for the time
-#: constants) in these flyable parts of the plausible ranges
+#: constants) in these flyable and visible parts of the plausible ranges: a command delay beyond
+#: ~50 ms makes the closed loop itself unstable (the flight leaves the mission: 67 ms took it 6 m
+#: deep); a thrust-loss band under 2 cm, or a switching law within 1 cm of the model's, is crossed
+#: in two or three samples at the take-off's 0.7 m/s and 100 Hz
 DRAWS = {
     "quadratic_damping": {"X_uu": (2.0, 15.0), "Y_vv": (2.0, 15.0), "Z_ww": (3.0, 20.0), "K_pp": (0.001, 0.01),
                           "M_qq": (0.001, 0.01), "N_rr": (0.001, 0.01)},
@@ -52,9 +55,9 @@ DRAWS = {
     "motor_lag": {"tau_m_air": (0.02, 0.07), "tau_m_water": (0.06, 0.2), "Q_max_water": (_K1M * 45.0**2, _K1M * 80.0**2)},
     "servo_lag": {"tau_servo": (0.08, 0.4)},
     "partial_submersion": {"h_sub": (0.05, 0.2)},
-    "surface_thrust_loss": {"eta_in": (0.1, 0.5), "eta_out": (0.15, 0.5), "w_surf": (0.015, 0.05)},
-    "surface_switching": {"w_switch": (0.004, 0.025), "d_switch": (-0.03, 0.04)},
-    "command_delay": {"delay_s": (0.012, 0.08)},
+    "surface_thrust_loss": {"eta_in": (0.1, 0.5), "eta_out": (0.15, 0.5), "w_surf": (0.02, 0.05)},
+    "surface_switching": {"w_switch": (0.004, 0.02), "d_switch": (0.01, 0.04)},
+    "command_delay": {"delay_s": (0.01, 0.045)},
     "parameter_error": {n: "factor" for n in ("m", "I_xxf", "I_yyf", "I_zzf", "z_gf", "K_0T", "K_1T")},
 }
 LOG_UNIFORM = {"tau_m_air", "tau_m_water", "tau_servo", "h_sub", "w_surf", "w_switch", "delay_s", "c_unit"}
@@ -119,6 +122,8 @@ def diagnosed(tmp_path_factory):
             if effect in REPEAT:
                 args += ["--repeat", str(REPEAT[effect])]
             assert main(args) == 0
+            z = np.loadtxt(log, delimiter=",", skiprows=1, usecols=3)
+            assert -2.0 < z.min() and z.max() < 2.5, (truth, z.min(), z.max())  # the mission was flown
             assert main(["diagnose", str(log), "--json", str(out)]) == 0
             cache[key] = (json.loads(out.read_text()), truth)
         return cache[key]

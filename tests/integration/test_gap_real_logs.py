@@ -15,6 +15,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from analysis.gap.errors import SurfaceError
+
 from analysis.cli import main
 from analysis.gap.log.synth import synth
 from model.parameters import TABLE, Parameters
@@ -64,12 +66,17 @@ def test_a_flight_in_one_medium_says_so(shifted):
     water = resolve_surface(log.slice(2000, 6000), kind="ulog")  # underwater manoeuvres
     assert water.source == "water_only" and "never leaves the water" in water.notes[0]
     assert water.apply(log.slice(2000, 6000)).y[:, 2].min() > Parameters()["z_delta"] + 0.2
-    # a CSV is taken at its word (z = 0 is the surface), the estimate reported with a note
-    csv = resolve_surface(log, kind="csv")
-    assert csv.source == "log" and csv.shift == 0.0
-    assert abs(csv.estimate.z - off) < TOL_SURFACE and "the dynamics put the surface at" in csv.notes[0]
-    given = resolve_surface(log, given=off + 0.5, kind="ulog")
-    assert given.source == "given" and given.shift == off + 0.5 and given.notes
+    # a CSV is taken at its word (z = 0 is the surface) unless its dynamics contradict it beyond
+    # 5 cm at high confidence: refused, the estimate and the option to use named
+    with pytest.raises(SurfaceError, match=r"refused \(surface\): the dynamics put the water surface at z = "
+                                           rf"{off:.3f}\d \+- .*--surface-z auto"):
+        resolve_surface(log, kind="csv")
+    with pytest.raises(SurfaceError, match="from --surface-z"):
+        resolve_surface(log, given=off + 0.5, kind="ulog")
+    near = resolve_surface(log, given=off + 0.01, kind="ulog")  # within the law's bias: no note
+    assert near.source == "given" and near.shift == off + 0.01 and not near.notes
+    noted = resolve_surface(log, given=off + 0.03, kind="ulog")  # beyond it, below a refusal: a note
+    assert noted.notes and "the dynamics put the surface at" in noted.notes[0]
     auto = resolve_surface(log, given="auto", kind="csv")  # --surface-z auto: the estimate for a CSV too
     assert auto.source == "estimated" and auto.shift == auto.estimate.z and not auto.notes
     with pytest.raises(ValueError, match="--surface-z must be a number"):

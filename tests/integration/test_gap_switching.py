@@ -22,14 +22,28 @@ def without_band():
     return diagnose(synth((), seed=131, plant={"z_hyst": 0.0}).log)
 
 
-def test_a_plant_without_the_band_has_no_gap(without_band):
+def test_a_plant_without_the_band_seen_once_is_an_unexplained_gap_at_the_surface(without_band):
+    """One take-off: the flight says the model's law is wrong there, but a law seen at one
+    crossing cannot be checked on a held-out one: the gap at the surface is unexplained, no
+    cause named (not ``no_gap``: there is a gap)."""
     d = without_band
-    assert d.verdict == "no_gap", d.evidence.where.where[:3]
+    assert d.verdict == "unexplained" and d.causes == [], d.attribution.notes
+    assert d.evidence.where.where[0]["medium"] == "transition"
     switching = d.evidence.switching
     assert not switching.trusted
     assert switching.best != "model"
     assert switching.chi2["model"] > switching.chi2[switching.best] + 25
-    assert any("switching law" in n for n in d.attribution.notes)
+    assert any("a gap at the surface" in n for n in d.attribution.notes)
+
+
+def test_a_plant_without_the_band_flown_twice_is_named_surface_switching():
+    """Two take-offs: the law is found on one and checked on the other: ``surface_switching``
+    named, its hysteresis gone (truth 0) and the propellers' depth within 5 mm of the model's."""
+    d = diagnose(synth((), seed=133, plant={"z_hyst": 0.0}, repeat=2).log)
+    assert d.causes == ["surface_switching"] and d.verdict == "explained", d.attribution.notes
+    p = d.fitted_parameters()
+    assert p["z_hyst"] < 0.002 and abs(p["z_delta"] - Parameters()["z_delta"]) < 0.005, p
+    assert d.gap()["shrink"] >= 0.5
 
 
 def test_the_model_own_law_is_trusted():

@@ -93,10 +93,21 @@ def test_time_not_strictly_increasing_names_the_row(tmp_path, delta):
         read_log(_write(tmp_path, frame))
 
 
-def test_gap_in_the_samples_is_named_with_its_threshold(tmp_path):
+def test_a_gap_splits_the_log_into_pieces(tmp_path):
+    """A gap longer than ``max_gap`` is a break: the log is kept, its pieces in ``meta``."""
     frame = _log()
     frame.loc[1500:, "t"] += 0.5
-    with pytest.raises(SampleGapError, match=r"gap of 0.51 s .*data row 1500 .*allowed 0.1 s"):
+    log = read_log(_write(tmp_path, frame))
+    assert log.meta["max_gap"] == 0.1
+    assert log.meta["pieces"] == [(0.0, pytest.approx(14.99)), (pytest.approx(15.5), pytest.approx(30.5))]
+
+
+def test_a_log_with_no_usable_piece_is_named_with_its_threshold(tmp_path):
+    frame = _log()
+    frame.loc[np.arange(0, len(frame), 400), "t"] += 0.0  # keep the rows, open a gap every 4 s
+    frame["t"] = frame["t"] + 0.3 * (np.arange(len(frame)) // 400)
+    with pytest.raises(SampleGapError, match=r"no piece of the log between its gaps longer than 0.1 s lasts 5 s "
+                                             r"\(the first gap, of 0.31 s, between data row 400"):
         read_log(_write(tmp_path, frame))
 
 

@@ -46,7 +46,7 @@ import numpy as np
 
 from ..plant.frames import attitude_maps
 
-__all__ = ["Dependence", "DICTIONARY", "RemainderFit", "fit_remainder", "dictionary_beats", "DOFS_OF"]
+__all__ = ["Dependence", "DICTIONARY", "RemainderFit", "fit_remainder", "dictionary_beats", "frame_of"]
 
 #: The DOF names (u v w p q r) and the media of the map.
 _DOFS = ("u", "v", "w", "p", "q", "r")
@@ -55,7 +55,6 @@ _ZONES = ("air", "transition", "water")
 HEIGHT_RANGE = 0.5
 #: Least height (m) of the propeller plane counted (the hull's own).
 HEIGHT_MIN = 0.03
-DOFS_OF = {"force": (0, 1, 2), "all": (0, 1, 2, 3, 4, 5)}
 
 
 @dataclass(frozen=True)
@@ -71,14 +70,19 @@ class Dependence:
     design : callable
         ``design(frame) -> ndarray (N, 6, k)``: the contribution of each of the ``k``
         coefficients to each DOF's acceleration at every interval (zero where it does not act).
+    outside : bool
+        No library effect has this dependence (a library effect has the velocity squared, the
+        linear air drag, the thrust, the tilt): only these keep a library cause from being
+        named (:func:`dictionary_beats`).
     """
 
     dependence: str
     form: str
     design: Callable
+    outside: bool = True
 
 
-def _per_dof(phi: np.ndarray, dofs=DOFS_OF["all"]) -> np.ndarray:
+def _per_dof(phi: np.ndarray, dofs=(0, 1, 2, 3, 4, 5)) -> np.ndarray:
     """(N, 6, len(dofs) * m): basis ``phi`` (N, m) acting on each DOF of ``dofs`` on its own."""
     n, m = phi.shape
     out = np.zeros((n, 6, len(dofs) * m))
@@ -190,18 +194,18 @@ DICTIONARY: tuple[Dependence, ...] = (
     Dependence("height above the surface", "1/h^2", _height_design(2)),
     Dependence("depth", "z", _depth_design),
     Dependence("body-frame velocity", "linear, in water", _velocity_design("linear", _WET)),
-    Dependence("body-frame velocity", "linear, in air", _velocity_design("linear", _DRY)),
-    Dependence("body-frame velocity squared", "|nu| nu, in water", _velocity_design("quadratic", _WET)),
-    Dependence("body-frame velocity squared", "|nu| nu, in air", _velocity_design("quadratic", _DRY)),
+    Dependence("body-frame velocity", "linear, in air", _velocity_design("linear", _DRY), outside=False),
+    Dependence("body-frame velocity squared", "|nu| nu, in water", _velocity_design("quadratic", _WET), outside=False),
+    Dependence("body-frame velocity squared", "|nu| nu, in air", _velocity_design("quadratic", _DRY), outside=False),
     Dependence("world-frame velocity", "linear, in water", _earth_velocity_design(_WET)),
     Dependence("world-frame velocity", "linear, in air", _earth_velocity_design(_DRY)),
     Dependence("constant world-frame force", "in water", _earth_force_design(_WET)),
     Dependence("constant world-frame force", "in air", _earth_force_design(_DRY)),
     Dependence("constant body-frame force", "in water", _body_force_design(_WET)),
     Dependence("constant body-frame force", "in air", _body_force_design(_DRY)),
-    Dependence("commanded thrust", "sum omega|omega| and its rate, in water", _thrust_design(_WET)),
-    Dependence("commanded thrust", "sum omega|omega| and its rate, in air", _thrust_design(_DRY)),
-    Dependence("tilt", "sin beta, cos beta, sin 2 beta, cos 2 beta, in water", _tilt_design(_WET)),
+    Dependence("commanded thrust", "sum omega|omega| and its rate, in water", _thrust_design(_WET), outside=False),
+    Dependence("commanded thrust", "sum omega|omega| and its rate, in air", _thrust_design(_DRY), outside=False),
+    Dependence("tilt", "sin beta, cos beta, sin 2 beta, cos 2 beta, in water", _tilt_design(_WET), outside=False),
     Dependence("time", "a constant, t and t^2 over the flight", _time_design),
 )
 
@@ -251,7 +255,7 @@ class RemainderFit:
         return self.entry.form
 
 
-def _frame(ctx) -> dict:
+def frame_of(ctx) -> dict:
     """The signals the designs read, at the evaluated intervals of a fit context."""
     prep = ctx.prep
     k = ctx.rows
@@ -263,20 +267,18 @@ def _frame(ctx) -> dict:
             "z_t": float(prep.params["z_t"])}
 
 
-def _normal(ctx, X: np.ndarray, rho: list) -> tuple:
-    """Per-segment normal equations ``(A_s, b_s)`` of ``rho ~ S X theta / floor``."""
-    n, _, p = X.shape
-    SX = ctx.smooth(X * ctx.h[:, None, None])  # the weak-form average of the design
-    A = np.zeros((len(ctx.seg), p, p))
-    b = np.zeros((len(ctx.seg), p))
-    for s in range(len(ctx.seg)):
+def _normal(ctx, SX: np.ndarray, rho: list, segments) -> tuple:
+    """The normal equations ``(A, b)`` of ``rho ~ SX theta / floor`` summed over ``segments``."""
+    p = SX.shape[2]
+    A, b = np.zeros((p, p)), np.zeros(p)
+    for s in segments:
         idx = ctx.idx[s]
         if len(idx) == 0:
             continue
         D = SX[idx] * ctx.invf[s][:, :, None]
-        A[s] = np.einsum("kdi,kdj->ij", D, D)
-        b[s] = np.einsum("kdi,kd->i", D, rho[s])
-    return SX, A, b
+        A += np.einsum("kdi,kdj->ij", D, D)
+        b += np.einsum("kdi,kd->i", D, rho[s])
+    return A, b
 
 
 def _solve(A, b) -> np.ndarray:
@@ -286,43 +288,57 @@ def _solve(A, b) -> np.ndarray:
     return np.linalg.solve(As, b * scale) * scale
 
 
-def fit_remainder(ctx, rho: list | None = None, top: int = 3, mass: dict | None = None) -> list[RemainderFit]:
-    """Fit every dependence of :data:`DICTIONARY` to ``rho`` (per-segment residuals in floor
-    units, default the nominal ones) on each fold's training segments, score it held out, and
-    return the fits, largest held-out share first (``top`` of them, those removing anything).
+def fit_remainder(ctx, rho=None, top: int = 3, mass: dict | None = None, outside_only: bool = False,
+                  frame: dict | None = None) -> list[RemainderFit]:
+    """Fit every dependence of :data:`DICTIONARY` to a remainder on each fold's training
+    segments, score it on the fold's held-out segments, and return the fits, largest held-out
+    share first (``top`` of them, one per dependence, those removing anything).
 
     Parameters
     ----------
     ctx : FitContext
-    rho : list of ndarray, optional
+    rho : list of ndarray, or callable, optional
+        Per-segment residuals in floor units (default the nominal ones), or ``fold -> list``:
+        the residuals a model fitted without that fold leaves (the fold's training and held-out
+        segments both), so that nothing fitted has seen the segments scored; ``None`` (the
+        fold) for the all-training fit.
     top : int
     mass : dict, optional
         ``zone -> kg``: the mass that turns a fitted acceleration into a force (default 1).
+    outside_only : bool
+        Only the dependences no library effect has (``Dependence.outside``).
+    frame : dict, optional
+        The signals of the evaluated intervals (:func:`frame_of`), if already made.
     """
-    rho = ctx.rho0 if rho is None else rho
+    by_fold = rho if callable(rho) else (lambda f, r=(ctx.rho0 if rho is None else rho): r)
     seg = ctx.seg
-    frame = _frame(ctx)
+    frame = frame_of(ctx) if frame is None else frame
     excess = float(sum(ctx.excess[seg.of_fold(f)].sum() for f in range(seg.n_folds)))
     zone_of = [ctx.prep.zone[ctx.rows[ctx.idx[s]]] for s in range(len(seg))]
+    folds = {f: by_fold(f) for f in [*range(seg.n_folds), None]}
     out = []
     for entry in DICTIONARY:
+        if outside_only and not entry.outside:
+            continue
         X = entry.design(frame)
         if not np.any(X):
             continue
-        SX, A, b = _normal(ctx, X, rho)
+        SX = ctx.smooth(X * ctx.h[:, None, None])  # the weak-form average of the design
         gain_cell = np.zeros((6, 3))
         total = 0.0
         for f in range(seg.n_folds):
             held, train = seg.of_fold(f), seg.training(f)
             if len(held) == 0 or len(train) == 0:
                 continue
-            theta = _solve(A[train].sum(axis=0), b[train].sum(axis=0))
+            rho_f = folds[f]
+            A, b = _normal(ctx, SX, rho_f, train)
+            theta = _solve(A, b)
             for s in held:
                 idx = ctx.idx[s]
                 if len(idx) == 0:
                     continue
                 d = (SX[idx] @ theta) * ctx.invf[s]
-                g = rho[s] ** 2 - (rho[s] - d) ** 2
+                g = rho_f[s] ** 2 - (rho_f[s] - d) ** 2
                 total += float(g.sum())
                 for zn in range(3):
                     m = zone_of[s] == zn
@@ -331,7 +347,7 @@ def fit_remainder(ctx, rho: list | None = None, top: int = 3, mass: dict | None 
         share = total / excess if excess > 0 else 0.0
         if share <= 0:
             continue
-        theta = _solve(A[seg.training()].sum(axis=0), b[seg.training()].sum(axis=0))
+        theta = _solve(*_normal(ctx, SX, folds[None], seg.training()))
         fit = RemainderFit(entry, share, gain_cell, theta)
         if mass is not None:
             fit.extra["mass"] = float(mass.get(int(np.unravel_index(np.argmax(gain_cell), gain_cell.shape)[1]), 1.0))
@@ -347,9 +363,9 @@ def fit_remainder(ctx, rho: list | None = None, top: int = 3, mass: dict | None 
 
 
 def dictionary_beats(cause_share: float, fits: list[RemainderFit], margin: float) -> RemainderFit | None:
-    """The dictionary fit that explains clearly more (``margin`` more held-out share) of the
-    nominal residual than a cause's ``cause_share``, or None."""
-    best = max(fits, key=lambda r: r.share, default=None)
+    """The fit of a dependence outside the library that explains clearly more (``margin`` more
+    held-out share) of the same remainder than a cause's ``cause_share``, or None."""
+    best = max((r for r in fits if r.entry.outside), key=lambda r: r.share, default=None)
     if best is not None and best.share >= cause_share + margin:
         return best
     return None

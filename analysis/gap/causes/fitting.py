@@ -29,7 +29,7 @@ from scipy.optimize import lsq_linear
 from model.parameters import NAMES, Parameters
 
 from ..evidence.evidence import Evidence
-from .library import Candidate, Point
+from .library import Candidate, Point, support_mask
 
 __all__ = ["FitContext", "CandidateResult", "fit_candidate", "Table"]
 
@@ -105,6 +105,7 @@ class FitContext:
         self.excess = np.array([float((x[m] ** 2 - 1.0).sum()) for x, m in zip(self.rho0, self.sig)])
         self.n_sig = np.array([int(m.sum()) for m in self.sig])
         self.nominal = prep.params
+        self._supports: dict = {}
 
     def smooth(self, e: np.ndarray) -> np.ndarray:
         """The weak-form average in the compressed index (segments are guarded, so the joins
@@ -118,18 +119,39 @@ class FitContext:
         """The plant's parameters of a candidate at a point."""
         return self.nominal.replace(**dict(cand.fixed), **dict(point), **theta)
 
-    def change(self, P: Parameters, columns=None):
-        """Smoothed change of the increments (and Jacobian) of plant ``P`` against nominal."""
+    def support(self, keys) -> np.ndarray | None:
+        """The evaluated intervals where a term of support ``keys`` can act
+        (:func:`~.library.support_mask`), or None for all of them."""
+        if "all" in keys:
+            return None
+        key = tuple(sorted(keys))
+        if key not in self._supports:
+            self._supports[key] = support_mask(keys, self.prep.medium[self.rows], self.prep.y_smooth[self.rows, 2])
+        return self._supports[key]
+
+    def change(self, P: Parameters, columns=None, support=("all",)):
+        """Smoothed change of the increments (and Jacobian) of plant ``P`` against nominal, the
+        plant evaluated only where a term of ``support`` acts (zero change elsewhere)."""
+        mask = self.support(support)
+        rows = self.rows if mask is None else self.rows[mask]
         if columns:
-            inc, J = self.evidence.increments(P, rows=self.rows, columns=columns)
-            return self.smooth(inc - self.pred0), self.smooth(J)
-        inc = self.evidence.increments(P, rows=self.rows)
-        return self.smooth(inc - self.pred0), None
+            inc, J = self.evidence.increments(P, rows=rows, columns=columns)
+        else:
+            inc, J = self.evidence.increments(P, rows=rows), None
+        if mask is not None:
+            full = self.pred0.copy()
+            full[mask] = inc
+            inc = full
+            if J is not None:
+                Jf = np.zeros((len(self.rows),) + J.shape[1:])
+                Jf[mask] = J
+                J = Jf
+        return self.smooth(inc - self.pred0), (None if J is None else self.smooth(J))
 
     def table(self, cand: Candidate, point: Point, theta: dict) -> Table:
         """Per-segment normal equations of ``cand`` linearised at ``(point, theta)``."""
         cols = [NAMES.index(n) for n in cand.linear]
-        d, SJ = self.change(self.params(cand, point, theta), cols)
+        d, SJ = self.change(self.params(cand, point, theta), cols, cand.support)
         n, p = len(self.seg), len(cols)
         A, b, c = np.zeros((n, p, p)), np.zeros((n, p)), np.zeros(n)
         for s in range(n):
@@ -161,9 +183,10 @@ class FitContext:
             total += float(np.dot(corr[j, L - m:L + m + 1], ac[mid - m:mid + m + 1]))
         return max(total, 0.0)
 
-    def rho(self, P: Parameters, segments) -> list[np.ndarray]:
-        """Normalised residuals of plant ``P`` on the given segments."""
-        d, _ = self.change(P)
+    def rho(self, P: Parameters, segments, support=("all",)) -> list[np.ndarray]:
+        """Normalised residuals of plant ``P`` on the given segments (``support``: where its
+        terms act, :meth:`change`)."""
+        d, _ = self.change(P, support=support)
         return [self.rho0[s] - d[self.idx[s]] * self.invf[s] for s in segments]
 
 

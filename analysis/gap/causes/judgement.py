@@ -22,7 +22,7 @@ __all__ = ["judge"]
 
 def judge(att: Attribution, ev: Evidence) -> tuple[list, list]:
     """What keeps a verdict from ``explained`` once the causes are named (``att.shrink`` the
-    re-simulation of :func:`~.naming.name_causes`), each said in ``notes``: fitted values beyond
+    re-simulation of :class:`~.naming.Resimulator`), each said in ``notes``: fitted values beyond
     their plausible ranges, a periodic remainder, a held-out simulation gap that shrinks too
     little; and the look-alikes of the causes and the switching band, reported. Returns the
     implausible values and the look-alikes."""
@@ -51,7 +51,7 @@ def judge(att: Attribution, ev: Evidence) -> tuple[list, list]:
         att.notes.append(f"{a['name']} explains nearly as much as {a['of']} ({a['held_out_explained']:.0%} against "
                          f"{a['cause_held_out_explained']:.0%} of the held-out excess): {a['advice']}")
     switching = ev.switching
-    if not switching.trusted:
+    if not switching.trusted and ev.prep.band is not None and ev.prep.band.any():  # the band left out
         att.notes.append(f"at the surface the flight fits another switching law better than the model's "
                          f"(best: {switching.best}): the {switching.intervals} intervals within a few millimetres "
                          f"of where the laws disagree are left out")

@@ -44,7 +44,7 @@ import numpy as np
 from model.effects import EFFECT_PARAMS, EFFECTS
 from model.parameters import Parameters
 
-__all__ = ["Candidate", "LIBRARY", "PLAUSIBLE", "candidate", "combine", "Point", "plausible_ranges",
+__all__ = ["Candidate", "LIBRARY", "PLAUSIBLE", "SUPPORTS", "support_mask", "candidate", "combine", "Point", "plausible_ranges",
            "implausible"]
 
 #: A profile point: values of the profiled parameters.
@@ -83,6 +83,9 @@ class Candidate:
         Profiled values held fixed (for combinations).
     active : callable, optional
         ``values -> names``: the profiled parameters a joint fit refines at these values.
+    support : tuple of str
+        Where the term can act (:data:`SUPPORTS`): the fits evaluate the plant there only, the
+        nominal model's increments standing elsewhere (exactly: the term is zero outside).
     """
 
     name: str
@@ -97,6 +100,7 @@ class Candidate:
     start_values: Point = ()
     typical: dict = field(default_factory=dict)
     active: Callable | None = None
+    support: tuple = ("all",)
 
     def refined(self, values: dict) -> tuple:
         """The profiled parameters that matter at ``values`` (all, unless ``active`` says:
@@ -118,6 +122,34 @@ class Candidate:
         nominal (effects off) values."""
         given = dict(self.start_values)
         return {n: float(given.get(n, _nominal(n))) for n in self.linear}
+
+
+#: Where a term can act (the key of ``Candidate.support``), as a rule on an interval's medium of
+#: (15) and its smoothed CoB depth ``z``: ``all``; ``wet`` (medium transition or water: the
+#: hull's terms, which scale with ``k``); ``dry`` (medium air: the terms times ``1 - k``);
+#: ``surface`` (``|z| < SURFACE_SUPPORT``: every term of the hull's or the propellers' meeting
+#: the water, for any plausible value of its parameters: the wetted fraction within
+#: ``h_sub / 2 <= 0.2 m``, the switching laws within 0.35 m, the thrust loss's Gaussian below
+#: 1e-16 beyond 8 of its widths ``w_surf <= 0.1 m``).
+SUPPORTS = ("all", "wet", "dry", "surface")
+SURFACE_SUPPORT = 0.9
+
+
+def support_mask(keys, medium: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Intervals (their first sample's ``medium`` and ``z``) where a term of ``keys`` can act."""
+    if "all" in keys:
+        return np.ones(len(medium), dtype=bool)
+    out = np.zeros(len(medium), dtype=bool)
+    for key in keys:
+        if key == "wet":
+            out |= medium >= 1
+        elif key == "dry":
+            out |= medium == 0
+        elif key == "surface":
+            out |= np.abs(z) < SURFACE_SUPPORT
+        else:
+            raise ValueError(f"unknown support {key!r}; known: {', '.join(SUPPORTS)}")
+    return out
 
 
 #: Typical magnitudes of the linear parameters (physical orders of magnitude, not the truth):
@@ -211,9 +243,12 @@ def _polish(evaluate, make_point, best: float, factor: float = 1.4, xatol: float
     return float(math.exp(res.x)) if res.fun <= evaluate(make_point(best)) else best
 
 
-TAU_GRID = tuple(np.geomspace(0.01, 0.6, 14))
+#: The profile grids are log-spaced over the plausible ranges and hold no value of a synthetic
+#: truth (:data:`model.effects.TRUTH`; 8 % clear of each, ``tests/unit/test_gap_grids.py``): a
+#: search that finds the truth finds it, not the grid.
+TAU_GRID = tuple(np.geomspace(0.0099, 0.66, 14))
 #: Torque limits expressed as speed limits sqrt(Q/K_1M) (rad/s); 0 = no limit.
-LIMIT_GRID = (0.0, 35.0, 45.0, 52.0, 60.0, 75.0, 100.0)
+LIMIT_GRID = (0.0, *np.geomspace(34.0, 130.0, 6))
 
 
 def _motor_lag_search(evaluate):
@@ -249,7 +284,7 @@ def _servo_search(evaluate):
     _polish(evaluate, lambda v: (("tau_servo", float(v)),), b)
 
 
-H_GRID = tuple(np.geomspace(0.01, 0.4, 14))
+H_GRID = tuple(np.geomspace(0.008, 0.374, 14))
 
 
 def _submersion_search(evaluate):
@@ -259,7 +294,7 @@ def _submersion_search(evaluate):
     _polish(evaluate, lambda v: (("h_sub", float(v)),), b)
 
 
-W_GRID = (0.01, 0.015, 0.02, 0.03, 0.045, 0.07, 0.1)
+W_GRID = tuple(np.geomspace(0.0115, 0.11, 7))
 
 
 def _surface_search(evaluate):
@@ -272,8 +307,8 @@ def _surface_search(evaluate):
 #: w_switch and centres d_switch, m).
 DELTA_GRID = (-0.03, -0.015, -0.005, 0.0, 0.005, 0.015, 0.03, 0.05)
 HYST_GRID = (0.0, 0.01, 0.02)
-WSW_GRID = (0.002, 0.01, 0.03)
-DSW_GRID = (-0.03, -0.015, 0.0, 0.015, 0.03, 0.05)
+WSW_GRID = tuple(np.geomspace(0.0015, 0.03, 3))
+DSW_GRID = (-0.035, -0.015, 0.0, 0.015, 0.037, 0.055)
 
 
 def _switching_search(evaluate):
@@ -288,15 +323,17 @@ def _switching_search(evaluate):
         for zh in HYST_GRID:
             pt = law(zd0 + dz, zh)
             scores[pt] = evaluate(pt)
-    for w in WSW_GRID:
-        for d in DSW_GRID:
-            pt = law(zd0, zh0, w, d)
-            scores[pt] = evaluate(pt)
+    for zh in (zh0, 0.0):  # the propellers on their own depths, the hull with or without the band
+        for w in WSW_GRID:
+            for d in DSW_GRID:
+                pt = law(zd0, zh, w, d)
+                scores[pt] = evaluate(pt)
     best = dict(min(scores, key=scores.get))
     if best["w_switch"] > 0:
+        zh = best["z_hyst"]
         for _ in range(2):  # the blend's width and centre trade off: twice round
-            best["w_switch"] = _polish(evaluate, lambda v: law(zd0, zh0, v, best["d_switch"]), best["w_switch"])
-            best["d_switch"] = _linear_polish(evaluate, lambda v: law(zd0, zh0, best["w_switch"], v),
+            best["w_switch"] = _polish(evaluate, lambda v: law(zd0, zh, v, best["d_switch"]), best["w_switch"])
+            best["d_switch"] = _linear_polish(evaluate, lambda v: law(zd0, zh, best["w_switch"], v),
                                               best["d_switch"], 0.01)
     else:
         _linear_polish(evaluate, lambda v: law(v, best["z_hyst"]), best["z_delta"], 0.005)
@@ -304,8 +341,8 @@ def _switching_search(evaluate):
 
 def _switching_active(values: dict) -> tuple:
     """The switching law's parameters that act: the propellers' own (``w_switch``,
-    ``d_switch``) once ``w_switch > 0``, else the CoB's depths of (15)."""
-    return ("w_switch", "d_switch") if values.get("w_switch", 0.0) > 0 else ("z_delta", "z_hyst")
+    ``d_switch``, and the hull's band ``z_hyst``) once ``w_switch > 0``, else the CoB's depths of (15)."""
+    return ("w_switch", "d_switch", "z_hyst") if values.get("w_switch", 0.0) > 0 else ("z_delta", "z_hyst")
 
 
 def _linear_polish(evaluate, make_point, best: float, half: float) -> float:
@@ -318,7 +355,7 @@ def _linear_polish(evaluate, make_point, best: float, half: float) -> float:
 
 
 #: Command delays tried (s), log-spaced from a fraction of a 100-Hz sample to the plausible end.
-DELAY_GRID = tuple(np.geomspace(0.002, 0.15, 12))
+DELAY_GRID = tuple(np.geomspace(0.00234, 0.17, 12))
 
 
 def _delay_search(evaluate):
@@ -342,26 +379,27 @@ def _nonneg(names):
 LIBRARY: dict[str, Candidate] = {
     "quadratic_damping": Candidate(
         "quadratic_damping", linear=EFFECT_PARAMS["quadratic_damping"],
-        bounds=_nonneg(EFFECT_PARAMS["quadratic_damping"]), effects=("quadratic_damping",)),
+        bounds=_nonneg(EFFECT_PARAMS["quadratic_damping"]), effects=("quadratic_damping",), support=("wet",)),
     "air_drag": Candidate(
         "air_drag", linear=EFFECT_PARAMS["air_drag"], bounds=_nonneg(EFFECT_PARAMS["air_drag"]),
-        effects=("air_drag",)),
+        effects=("air_drag",), support=("dry",)),
     "beta_hydrodynamics": Candidate(
         "beta_hydrodynamics", linear=EFFECT_PARAMS["beta_hydrodynamics"], bounds=_nonneg(("c_unit",)),
-        effects=("beta_hydrodynamics",)),
+        effects=("beta_hydrodynamics",), support=("wet",)),
     "motor_lag": Candidate(
         "motor_lag", profiled=("tau_m_air", "tau_m_water", "Q_max_water"), search=_motor_lag_search,
         effects=("motor_lag",)),
     "servo_lag": Candidate("servo_lag", profiled=("tau_servo",), search=_servo_search, effects=("servo_lag",)),
     "partial_submersion": Candidate(
-        "partial_submersion", profiled=("h_sub",), search=_submersion_search, effects=("partial_submersion",)),
+        "partial_submersion", profiled=("h_sub",), search=_submersion_search, effects=("partial_submersion",),
+        support=("surface",)),
     "surface_thrust_loss": Candidate(
         "surface_thrust_loss", linear=("eta_in", "eta_out"), profiled=("w_surf",),
         bounds={"eta_in": (0.0, 1.0), "eta_out": (0.0, 1.0)}, ties=(("eta_in", "eta_out", 50.0),),
-        search=_surface_search, effects=("surface_thrust_loss",)),
+        search=_surface_search, effects=("surface_thrust_loss",), support=("surface",)),
     "surface_switching": Candidate(
         "surface_switching", profiled=EFFECT_PARAMS["surface_switching"], search=_switching_search,
-        effects=("surface_switching",), active=_switching_active),
+        effects=("surface_switching",), active=_switching_active, support=("surface",)),
     "command_delay": Candidate(
         "command_delay", profiled=("delay_s",), search=_delay_search, effects=("command_delay",)),
     "parameter_error": Candidate(
@@ -403,14 +441,15 @@ def _polish_all(evaluate, names, start: dict) -> dict:
     return cur
 
 
-def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candidate) -> Candidate:
+def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candidate, polish: bool = True) -> Candidate:
     """``base`` fitted jointly with ``other``.
 
     The linear parameters of both are refitted together at every profile point. The profile
     search runs ``other``'s search with ``base``'s profiled values at ``base_point``, then
-    polishes ``base``'s profiled values with ``other``'s best held, then ``other``'s: a term
-    fitted alone may have absorbed part of the other effect (a torque limit mimicking
-    quadratic damping), and is freed to move back.
+    (``polish``) polishes ``base``'s profiled values with ``other``'s best held, then
+    ``other``'s: a term fitted alone may have absorbed part of the other effect (a torque limit
+    mimicking quadratic damping), and is freed to move back. Without ``polish`` ``base``'s
+    profiled values stay (a quicker screening fit).
     """
     linear = tuple(dict.fromkeys(base.linear + other.linear))
     bounds = {**base.bounds, **other.bounds}
@@ -423,6 +462,8 @@ def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candid
         else:
             ev1(())
         op = dict(best1["point"])
+        if not polish:
+            return
         ev2, _ = _tracked(lambda p: evaluate(tuple(p) + tuple(op.items())))
         new_bp = _polish_all(ev2, base.refined(bp), bp) if base.profiled else bp
         if base.profiled:
@@ -438,4 +479,5 @@ def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candid
         effects=base.effects + other.effects, start_values=tuple(base_linear.items()),
         typical={**base.typical, **other.typical},
         active=lambda values: tuple(dict.fromkeys(base.refined(values) + other.refined(values))),
+        support=("all",) if "all" in base.support + other.support else tuple(dict.fromkeys(base.support + other.support)),
     )

@@ -1,12 +1,21 @@
 """Naming the causes: a cause is named only if re-simulating the held-out windows with it
 brings the simulation closer to the flight, where it acts.
 
-:func:`name_causes` re-simulates (:func:`~.shrink.shrink`) the held-out windows with the causes
-added one by one, in the order they were accepted, each against the causes before it, on the
-windows where it removes most of the residual those leave (:func:`_gain`). A cause that shrinks
-that simulation gap by less than :data:`~.attribution.CAUSE_SHRINK` is listed, never named
-(:meth:`~.attribution.Attribution.keep_first`). The re-simulation of the causes kept against
-the nominal model, where the gap lies, is CONTRACTS' ``gap``.
+:class:`Resimulator` re-simulates (:func:`~.shrink.shrink`) the held-out windows for the
+selection of the causes (:mod:`.attribution`) and for CONTRACTS' ``gap``. Which windows count is
+decided without the held-out residuals the windows are scored on:
+
+* **where a cause acts** (:meth:`Resimulator.increment`, the gate of each cause on top of the
+  causes before it): the windows that hold :data:`FOCUS` of the cause's predicted action, the
+  energy of its change of the model's accelerations against theirs, in floor units (from the
+  logged states and commands and the fitted parameters, no residual);
+* **where the gap lies** (:meth:`Resimulator.gap`, CONTRACTS' ``gap``): each held-out window
+  weighted by the excess density of its bins (zone x tilt x speed, by DOF) in the TRAINING data
+  of its fold, counting the bins significant there (:meth:`~..evidence.evidence.Evidence.bin_excess`):
+  the gap lies where the other folds say it lies.
+
+Each fold's windows are simulated with the parameters fitted without that fold, the extrapolation
+windows with the all-training fit.
 """
 
 from __future__ import annotations
@@ -14,69 +23,88 @@ from __future__ import annotations
 import numpy as np
 
 from ..evidence.evidence import Evidence
-from .attribution import CAUSE_SHRINK, Attribution
+from ..evidence.where import Z_CELL
 from .shrink import ShrinkResult, shrink
 
-__all__ = ["name_causes"]
+__all__ = ["Resimulator", "FOCUS"]
+
+#: Share of the weights the focus windows hold.
+FOCUS = 0.9
 
 
-def _gain(ev: Evidence, joint, base) -> np.ndarray:
-    """Per interval and DOF, how much of the residual's energy ``z^2`` the model ``joint``
-    removes against ``base`` (positive part; the nominal model if None)."""
-    z0 = ev.res.z_used
-    zb = z0 if base is None else z0 - ev.change(base.params)
-    zj = z0 - ev.change(joint.params)
-    return np.maximum(zb**2 - zj**2, 0.0)
-
-
-def name_causes(att: Attribution, ev: Evidence, window_s: float = 1.0, max_windows: int = 240) -> ShrinkResult:
-    """Re-simulate the held-out windows with the causes added one by one (acceptance order)
-    and keep a cause only if, where it acts (the windows where it removes most of the residual
-    the causes before it leave), it shrinks the simulation gap they leave by at least
-    :data:`CAUSE_SHRINK`: a term that fits the residual accelerations but does not bring the
-    simulation closer to the flight is listed, never named. Returns the re-simulation of the
-    kept causes against the nominal model, where the gap lies (CONTRACTS' ``gap``).
+class Resimulator:
+    """Held-out windows re-simulated with fitted causes (module docstring).
 
     Parameters
     ----------
-    att : Attribution
-        The causes accepted (``att.stages``); those not named are dropped from it, and each
-        one's share of the shrink is kept in ``att.shrinks``.
     ev : Evidence
     window_s : float
         Simulation window (s).
     max_windows : int
         Most simulation windows.
+    through_surface : bool
+        The windows cross the surface (a switching law is in the model:
+        :func:`~.shrink.windows_of`).
     """
-    P, res, seg = ev.params, ev.res, ev.seg
-    z2 = np.where(res.usable[:, None], res.z_used**2 - 1.0, 0.0)
 
-    def models(joint):
+    def __init__(self, ev: Evidence, window_s: float = 1.0, max_windows: int = 240, through_surface: bool = False):
+        self.ev, self.window_s, self.max_windows = ev, window_s, max_windows
+        self.through_surface = through_surface
+        self._gap_weights = None
+        self.runs = 0
+
+    def _models(self, joint):
+        P, seg = self.ev.params, self.ev.seg
         if joint is None:
-            return {}, P
+            return None, None
         return ({f: P.replace(**joint.fold_params[f]) for f in range(seg.n_folds)}, P.replace(**joint.params))
 
-    def resimulate(joint, base=None, where_it_acts=False):
-        """Held-out windows with ``joint`` against ``base`` (default nominal), where the gap
-        lies or (``where_it_acts``) where ``joint`` removes most of the significant excess
-        that ``base`` leaves."""
-        by_fold, fitted = models(joint)
-        weights = _gain(ev, joint, base) if where_it_acts else z2
-        base_fold, base_all = models(base) if base is not None else (None, None)
-        return shrink(ev.prep, seg, by_fold, fitted, window=window_s, max_windows=max_windows,
-                      significant=ev.where.mask, excess=weights, noise=res.noise, base_by_fold=base_fold,
-                      base_all=base_all)
+    def _run(self, joint, base, weights, only_focus) -> ShrinkResult:
+        ev = self.ev
+        by_fold, fitted = self._models(joint)
+        base_fold, base_all = self._models(base)
+        self.runs += 1
+        return shrink(ev.prep, ev.seg, by_fold or {}, fitted if fitted is not None else ev.params,
+                      window=self.window_s, max_windows=self.max_windows,
+                      significant=np.ones_like(weights, dtype=bool), excess=weights, focus_share=FOCUS,
+                      noise=ev.res.noise, base_by_fold=base_fold, base_all=base_all, only_focus=only_focus,
+                      through_surface=self.through_surface)
 
-    previous = None
-    for k, stage in enumerate(att.stages):
-        g = resimulate(stage, previous, where_it_acts=True).gap()
-        gain = 1.0 - g["after"] / g["before"] if g["before"] > 0 else 0.0
-        name = " and ".join(att.added(k))
-        att.shrinks.update({n: gain for n in att.added(k)})
-        if gain < CAUSE_SHRINK:
-            att.keep_first(k, f"{name} fits the residual accelerations (held-out share "
-                              f"{stage.held_out_explained:.0%}) but shrinks the held-out simulation gap where it "
-                              f"acts by {gain:.0%} only (a cause needs {CAUSE_SHRINK:.0%}): listed, not named")
-            break
-        previous = stage
-    return resimulate(att.joint)
+    def action(self, joint, base=None) -> np.ndarray:
+        """Per interval and DOF, the energy of ``joint``'s change of the model's accelerations
+        against ``base``'s (the nominal model if None), in floor units: where it acts."""
+        dj = self.ev.change(joint.params)
+        db = 0.0 if base is None else self.ev.change(base.params)
+        return (dj - db) ** 2
+
+    def increment(self, joint, base=None) -> float:
+        """The share of the held-out simulation gap ``base`` leaves that ``joint`` removes, on
+        the windows where ``joint`` acts beyond ``base`` (``1 - after / before`` above the floor)."""
+        g = self._run(joint, base, self.action(joint, base), only_focus=True).gap()
+        return 1.0 - g["after"] / g["before"] if g["before"] > 0 else 0.0
+
+    def gap_weights(self) -> np.ndarray:
+        """Per interval and DOF, the excess density of its bin in its fold's training data,
+        where significant there (zero outside held-out segments)."""
+        if self._gap_weights is None:
+            ev = self.ev
+            seg, bins = ev.seg, ev.where.bins
+            out = np.zeros((ev.prep.n - 1, 6))
+            for f in list(range(seg.n_folds)) + [-1]:
+                train = np.concatenate([seg.rows(s) for s in seg.training(None if f < 0 else f)] or
+                                       [np.zeros(0, dtype=int)])
+                held = [s for s in np.flatnonzero(seg.fold == f)]
+                if not held or not len(train):
+                    continue
+                density, zscore = ev.bin_excess(train)
+                dens = np.where(zscore > Z_CELL, np.maximum(density, 0.0), 0.0)
+                for s in held:
+                    r = seg.rows(s, guarded=False)
+                    out[r] = dens[bins[r]]
+            self._gap_weights = out
+        return self._gap_weights
+
+    def gap(self, joint) -> ShrinkResult:
+        """The held-out windows with ``joint`` (None: the nominal model alone) against the nominal
+        model, where the gap lies (CONTRACTS' ``gap``: every window simulated, the focus marked)."""
+        return self._run(joint, None, self.gap_weights(), only_focus=False)

@@ -141,14 +141,17 @@ class ShrinkResult:
         return out
 
 
-def windows_of(prep: Prepared, seg: Segments, window: float = 1.5, max_windows: int = 240) -> list[Window]:
+def windows_of(prep: Prepared, seg: Segments, window: float = 1.5, max_windows: int = 240,
+               through_surface: bool = False) -> list[Window]:
     """Non-overlapping windows inside the held-out segments (every CV segment is held out by
     its fold; the extrapolation segments by fold -1), at most ``max_windows``, evenly spread;
-    each ends before the first untrusted sample (:attr:`Prepared.untrusted`), and is left out
-    if less than a fifth remains."""
+    each ends before the first untrusted sample (:attr:`Prepared.untrusted`; with
+    ``through_surface``, before the first sample after a plunge only: the windows cross the
+    surface, to measure a switching law), and is left out if less than a fifth remains."""
     dt = float(np.median(prep.h))
     n = max(10, int(round(window / dt)))
-    untrusted = prep.untrusted if prep.untrusted is not None else np.zeros(prep.n, dtype=bool)
+    stop = prep.plunge if through_surface else prep.untrusted
+    untrusted = stop if stop is not None else np.zeros(prep.n, dtype=bool)
     out = []
     for s in np.flatnonzero(seg.used):
         a, b = int(seg.start[s]), int(seg.stop[s])
@@ -194,7 +197,8 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
            window: float = 1.0, max_windows: int = 240, n_traces: int = 4, seed: int = 0,
            significant: np.ndarray | None = None, excess: np.ndarray | None = None,
            focus_share: float = 0.9, noise=None, base_by_fold: dict | None = None,
-           base_all: Parameters | None = None) -> ShrinkResult:
+           base_all: Parameters | None = None, only_focus: bool = False,
+           through_surface: bool = False) -> ShrinkResult:
     """Simulation errors of the nominal (or a base) and the fitted model on the held-out windows.
 
     Parameters
@@ -224,9 +228,18 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
     base_by_fold, base_all : optional
         The model "before" (as ``fitted_by_fold``, ``fitted_all``); default the nominal one:
         a further cause is measured against the causes before it.
+    only_focus : bool
+        Simulate only the windows that hold ``focus_share`` of the weights as planned (before
+        any is cut where it turns chaotic): the gate of a cause, which reads the focus only.
+    through_surface : bool
+        Windows cross the surface (:func:`windows_of`): a switching law is in the model.
     """
     nominal = prep.params
-    wins = windows_of(prep, seg, window, max_windows)
+    wins = windows_of(prep, seg, window, max_windows, through_surface)
+    if only_focus and significant is not None and excess is not None and wins:
+        keep = _focus(wins, np.where(significant, excess, 0.0).sum(axis=1), focus_share)
+        if keep is not None:
+            wins = [w for w, k in zip(wins, keep) if k]
     sims: dict = {}
     inputs: dict = {}
 
@@ -298,12 +311,18 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
     out.dropped = int(len(wins) - len(kept))
     out.window_s = float(window)
     if significant is not None and excess is not None and len(idx):
-        e = np.where(significant, excess, 0.0).sum(axis=1)
-        ew = np.array([max(float(e[w.start:w.start + w.n].sum()), 0.0) for w in out.windows])
-        if ew.sum() > 0:
-            order = np.argsort(-ew)
-            cum = np.cumsum(ew[order]) / ew.sum()
-            n_keep = int(np.searchsorted(cum, focus_share) + 1)
-            out.focus = np.zeros(len(ew), dtype=bool)
-            out.focus[order[:n_keep]] = True
+        out.focus = _focus(out.windows, np.where(significant, excess, 0.0).sum(axis=1), focus_share)
+    return out
+
+
+def _focus(windows, weights: np.ndarray, share: float) -> np.ndarray | None:
+    """The windows that hold ``share`` of the (non-negative) ``weights`` by interval, largest
+    first; None where the windows hold none."""
+    ew = np.array([max(float(weights[w.start:w.start + w.n].sum()), 0.0) for w in windows])
+    if not ew.sum() > 0:
+        return None
+    order = np.argsort(-ew)
+    cum = np.cumsum(ew[order]) / ew.sum()
+    out = np.zeros(len(ew), dtype=bool)
+    out[order[:int(np.searchsorted(cum, share) + 1)]] = True
     return out

@@ -12,7 +12,7 @@ functions.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -24,7 +24,7 @@ from .prepare import Prepared
 from .residuals import Residuals
 from .segments import Segments
 from .switching import SwitchingCheck
-from .where import WhereMap, run_spectrum
+from .where import WhereMap, run_spectrum, significance
 
 __all__ = ["Evidence"]
 
@@ -47,6 +47,8 @@ class Evidence:
         Training, held-out and extrapolation segments.
     engine : Engine
         The compiled plant, evaluated at many samples.
+    meta : dict
+        What later stages found about this evidence (the switching law tried on it).
     """
 
     prep: Prepared
@@ -55,6 +57,7 @@ class Evidence:
     where: WhereMap
     seg: Segments
     engine: Engine
+    meta: dict = field(default_factory=dict, compare=False)
 
     @property
     def log(self) -> FlightLog:
@@ -101,6 +104,24 @@ class Evidence:
         inc = self.increments(self.params.replace(**params))
         z = self.smooth(inc - self.res.pred) / self.res.floor
         return np.where(self.res.usable[:, None], z, 0.0)  # as Residuals.z_used
+
+    def bin_excess(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The nominal residual's excess density ``(z^2 - 1)`` per sample and its significance,
+        by joint bin of the map (zone x tilt x speed, :meth:`~.where.WhereMap.cell`) and DOF,
+        over the usable intervals of ``rows`` only: ``(density, z)``, each (48, 6). Held-out
+        windows are weighted by the density of their bins in the training data
+        (:class:`~analysis.gap.causes.naming.Resimulator`)."""
+        rows = rows[self.res.usable[rows]]
+        key = self.where.bins[rows]
+        z2 = self.res.z_used[rows] ** 2 - 1.0
+        n = np.bincount(key, minlength=48).astype(float)
+        density, zscore = np.zeros((48, 6)), np.zeros((48, 6))
+        for d in range(6):
+            ex = np.bincount(key, weights=z2[:, d], minlength=48)
+            for k in np.flatnonzero(n > 0):
+                density[k, d] = ex[k] / n[k]
+                zscore[k, d] = significance(ex[k], int(n[k]), float(self.res.kappa_eff(min(k // 16, 2), d, n[k])))
+        return density, zscore
 
     def spectrum(self, x: np.ndarray, zone: int, min_run: float, max_segment: int):
         """Welch spectrum ``(f, psd)`` of ``x`` (by interval) over the runs of usable intervals

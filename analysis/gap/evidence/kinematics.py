@@ -40,4 +40,8 @@ def kinematic_increments(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     h = np.diff(t)[:, None]
     kx = np.diff(yu[:, 0:3], axis=0) - 0.5 * h * (v_e[:-1] + v_e[1:])
     ke = np.diff(yu[:, 3:6], axis=0) - 0.5 * h * (rates[:-1] + rates[1:])
-    return np.hstack([kx, ke])
+    out = np.hstack([kx, ke])
+    # a gap (more than 5 times the median spacing) is a break, not noise: its trapezoid error
+    # over the gap is left out of the sums (0), as a missing interval
+    out[h[:, 0] > 5.0 * float(np.median(h))] = 0.0
+    return out

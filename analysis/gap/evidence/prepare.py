@@ -81,6 +81,9 @@ class Prepared:
         (:func:`switching_ambiguous`).
     band_trusted : tuple
         ``(valid, untrusted)`` as they would be with the band trusted (:meth:`trusting_band`).
+    plunge : ndarray (N,) of bool
+        Samples untrusted because they follow a plunge (propellers entering the water at air
+        speeds): a re-simulation that crosses the surface still stops there.
     media : dict
         Medium sequences of other switching depths, ``(z_delta, z_hyst) -> (N,)``
         (:meth:`medium_for`), filled on demand.
@@ -103,6 +106,7 @@ class Prepared:
     band: np.ndarray | None = None
     band_trusted: tuple | None = field(default=None, repr=False)
     media: dict = field(default_factory=dict, repr=False)
+    plunge: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -237,13 +241,15 @@ def prepare(log: FlightLog, params: Parameters | None = None, kernel_s: float = 
     h = np.diff(t)
     switch = medium[:-1] != medium[1:]
     fast = _fast_entries(t, cmd, medium)
+    gap = _near_gaps(t, float(log.meta.get("max_gap", np.inf)))
 
     def masks(amb):
-        bad = switch | amb[:-1] | amb[1:]
+        bad = switch | amb[:-1] | amb[1:] | gap
         bad = bad | np.concatenate([[False], bad[:-1]]) | np.concatenate([bad[1:], [False]])  # guard 1 interval
         # samples no model can be checked at (their medium unknown, or a plunge): the
         # re-simulation stops there too
-        return ~(bad | fast), amb | np.concatenate([fast, [False]]) | np.concatenate([[False], fast])
+        stop = fast | gap  # a re-simulation stops at a plunge and at a gap
+        return ~(bad | fast), amb | np.concatenate([stop, [False]]) | np.concatenate([[False], stop])
 
     band = (switching_ambiguous(y_s, P, medium, sigma_zs * ambiguity) & ~ambiguous if "medium" not in log.extra
             else np.zeros(len(t), dtype=bool))
@@ -251,8 +257,25 @@ def prepare(log: FlightLog, params: Parameters | None = None, kernel_s: float = 
     n_kernel = max(5, int(round(kernel_s / dt))) | 1
     kernel = np.hanning(n_kernel + 2)[1:-1]
     kernel /= kernel.sum()
+    plunge = np.concatenate([fast | gap, [False]]) | np.concatenate([[False], fast | gap])
     return Prepared(log, t, h, y, y_s, cmd, medium, zone, valid, sigma, kernel,
-                    np.diff(y[:, 6:12], axis=0), P, untrusted, band, masks(ambiguous))
+                    np.diff(y[:, 6:12], axis=0), P, untrusted, band, masks(ambiguous), plunge=plunge)
+
+
+#: Intervals within NEAR_GAP_S (s) of a gap (an interval longer than the log's ``max_gap``) are
+#: not used: the smoothing (0.31 s at most) has no data across it.
+NEAR_GAP_S = 0.16
+
+
+def _near_gaps(t: np.ndarray, max_gap: float) -> np.ndarray:
+    """Intervals that are gaps of the log (longer than ``max_gap``) or within :data:`NEAR_GAP_S`
+    of one: each gap is a break, the log's pieces diagnosed together."""
+    h = np.diff(t)
+    gaps = np.flatnonzero(h > max_gap)
+    out = np.zeros(len(h), dtype=bool)
+    for k in gaps:
+        out[(t[:-1] >= t[k] - NEAR_GAP_S) & (t[1:] <= t[k + 1] + NEAR_GAP_S)] = True
+    return out
 
 
 #: A water entry of propellers commanded above FAST_ENTRY_SPEED (rad/s, twice the water limit of

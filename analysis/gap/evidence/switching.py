@@ -12,7 +12,7 @@ the increment errors of the band's intervals, summed over 50-ms chunks, are scor
 plausible law (the
 model's; no hysteresis; ``z_delta`` moved by the margin, with and without hysteresis; each
 propeller on its own hub depth, a sharp or a 1-cm blend). If none fits clearly better than the
-model's own (by :data:`TRUST_MARGIN` in chi-square), and the model's law misfits the band no
+model's own (by :data:`TRUST_PER_ROOT` times the root of the number of chunks in chi-square), and the model's law misfits the band no
 more than :data:`BAND_FACTOR` times the trusted intervals, the band is trusted and used like any
 other data, and effects that act right at the surface (a thrust loss, a partly wet hull) stay
 visible. Else it is left out and the law that fits best is reported (JSON ``switching``): it is
@@ -22,6 +22,7 @@ may want to know.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,15 +30,25 @@ import numpy as np
 from ..plant.engine import Engine
 from .prepare import SWITCH_MARGIN, Prepared
 
-__all__ = ["TRUST_MARGIN", "BAND_FACTOR", "SwitchingCheck", "check_switching"]
+__all__ = ["TRUST_PER_ROOT", "BAND_FACTOR", "THRESHOLDS", "SwitchingCheck", "check_switching"]
 
-#: Chi-square by which a plausible law must beat the model's own for the band to be left out.
-TRUST_MARGIN = 10.0
+#: A plausible law must beat the model's own by TRUST_PER_ROOT sqrt(n) in chi-square (``n`` the
+#: band's chunks) for the band to be left out: the scatter of a difference of two chi-squares of
+#: ``6 n`` terms grows as ``sqrt(n)`` (10 at the 25 chunks of the standard mission's band).
+TRUST_PER_ROOT = 2.0
 #: The band is left out too where the model's law misfits it by more than BAND_FACTOR times
 #: the misfit of the trusted intervals (no plausible law is right there either).
 BAND_FACTOR = 2.0
 #: Length (s) of the chunks over which the increment errors are summed.
 CHUNK_S = 0.05
+#: The thresholds of the check, by name (in the JSON's ``thresholds``).
+THRESHOLDS = {"switching_trust_per_root": TRUST_PER_ROOT, "switching_band_factor": BAND_FACTOR,
+              "switching_chunk_s": CHUNK_S}
+
+
+#: Half widths (m) of the propellers' own blends among the plausible laws: a sharp one (a level
+#: disc crossing at once) and one over most of a blade's radius.
+LAW_BLENDS = (0.0015, 0.02)
 
 
 def _laws(P) -> dict:
@@ -48,7 +59,7 @@ def _laws(P) -> dict:
     for dz in (-m, m):
         laws[f"z_delta {dz * 1e3:+.0f} mm"] = {"z_delta": zd + dz}
         laws[f"z_delta {dz * 1e3:+.0f} mm, no hysteresis"] = {"z_delta": zd + dz, "z_hyst": 0.0}
-    for w in (0.001, 0.01):
+    for w in LAW_BLENDS:
         for d in (-m, 0.0, m):
             laws[f"own depths, blend +-{w * 1e3:.0f} mm at {d * 1e3:+.0f} mm"] = {"w_switch": w, "d_switch": d}
     return laws
@@ -65,10 +76,17 @@ class SwitchingCheck:
     best: str = "model"
     per_interval: float = 0.0
     reference: float = 0.0
+    margin: float = 0.0
+    #: law -> chi-square of each chunk (the cross-validation of a law named as a cause)
+    chunk_chi2: dict = field(default_factory=dict, repr=False)
+    #: the first interval of each chunk
+    chunk_rows: np.ndarray | None = field(default=None, repr=False)
+    #: law -> its parameter overrides
+    laws: dict = field(default_factory=dict, repr=False)
 
     def to_json(self) -> dict:
         return {"trusted": self.trusted, "intervals": self.intervals, "best_law": self.best,
-                "chi2": {k: float(v) for k, v in self.chi2.items()}, "trust_margin": TRUST_MARGIN,
+                "chi2": {k: float(v) for k, v in self.chi2.items()}, "trust_margin": float(self.margin),
                 "chi2_per_chunk": float(self.per_interval), "reference_per_chunk": float(self.reference),
                 "band_factor": BAND_FACTOR, "chunk_s": CHUNK_S}
 
@@ -104,10 +122,12 @@ def check_switching(prep: Prepared, engine: Engine) -> tuple[Prepared, Switching
     length = max(1, int(round(CHUNK_S / float(np.median(prep.h)))))
     chunks = _chunks(rows, length)
     sig = np.maximum(np.sqrt(2.0) * prep.sigma[6:12], 1e-9)  # two samples' white noise
-    chi2 = {}
-    for name, over in _laws(prep.params).items():
+    chi2, per = {}, {}
+    laws = _laws(prep.params)
+    for name, over in laws.items():
         pred = prep.increments(prep.params.replace(**over), engine, rows=rows)
-        chi2[name] = float(_chunk_chi2(prep, pred, rows, chunks, sig).sum())
+        per[name] = _chunk_chi2(prep, pred, rows, chunks, sig)
+        chi2[name] = float(per[name].sum())
     best = min(chi2, key=chi2.get)
     # the same statistic where the medium is not in doubt: the median chunk of the trusted
     # intervals (a chi-square of 6 has its median at 5.35 of its mean 6)
@@ -116,6 +136,8 @@ def check_switching(prep: Prepared, engine: Engine) -> tuple[Prepared, Switching
     pred = prep.increments(prep.params, engine, rows=rest)
     reference = float(np.median(_chunk_chi2(prep, pred, rest, rest_chunks, sig))) * 6.0 / 5.35
     per_chunk = chi2["model"] / len(chunks)
-    trusted = chi2["model"] <= chi2[best] + TRUST_MARGIN and per_chunk <= BAND_FACTOR * reference
-    check = SwitchingCheck(trusted, int(len(rows)), chi2, best, per_chunk, reference)
+    margin = TRUST_PER_ROOT * math.sqrt(len(chunks))
+    trusted = chi2["model"] <= chi2[best] + margin and per_chunk <= BAND_FACTOR * reference
+    check = SwitchingCheck(trusted, int(len(rows)), chi2, best, per_chunk, reference, margin, per,
+                           np.array([int(c[0]) for c in chunks]), laws)
     return (prep.trusting_band() if trusted else prep), check

@@ -31,7 +31,8 @@ from .noise import runs
 from .prepare import Prepared
 from .residuals import DOFS, Residuals
 
-__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "bin_key", "run_spectrum"]
+__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "bin_key", "run_spectrum",
+           "significance"]
 
 ZONES = ("air", "transition", "water")
 BETA_EDGES = (-math.pi / 2 - 1e-6, -math.pi / 4, 0.0, math.pi / 4, math.pi / 2 + 1e-6)
@@ -90,7 +91,7 @@ class WhereMap:
                 "speed": [SPEED_EDGES[s], SPEED_EDGES[s + 1]]}
 
 
-def _significance(excess: float, n: int, kappa: float) -> float:
+def significance(excess: float, n: int, kappa: float) -> float:
     """Gaussian-equivalent significance of a bin's excess ``sum (z^2 - 1)`` over ``n`` samples
     (module docstring): ``excess / sqrt(2 kappa n)`` for large bins, the chi-square tail for
     small ones."""
@@ -129,7 +130,7 @@ def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) ->
         sig = np.zeros(48, dtype=bool)
         for k in np.flatnonzero(n):
             zn = k // 16
-            zscore = _significance(ex[k], n[k], float(res.kappa_eff(zn, d, n[k])))
+            zscore = significance(ex[k], n[k], float(res.kappa_eff(zn, d, n[k])))
             max_z = max(max_z, zscore)
             cells.append({"dof": dof, **WhereMap.cell(k), "n": int(n[k]), "excess": float(ex[k]), "z": float(zscore)})
             if zscore > Z_CELL:

@@ -11,7 +11,7 @@ from ..errors import LogNotFoundError
 from .csvlog import read_csv
 from .flightlog import FlightLog
 from .ulogwrite import MAGIC
-from .validate import Checks, validate
+from .validate import Checks, validate, with_pieces
 
 __all__ = ["is_ulog", "read_log"]
 
@@ -57,4 +57,4 @@ def read_log(path, checks: Checks | None = None) -> FlightLog:
     else:
         log = read_csv(path)
     validate(log, checks)
-    return log
+    return with_pieces(log, checks)

@@ -38,6 +38,7 @@ from scipy.ndimage import uniform_filter1d
 
 from model.parameters import Parameters
 
+from ..errors import SurfaceError
 from ..plant.engine import Engine, euler_to_quat_np, plant_states
 from ..plant.inputs import motor_speeds
 from ..plant.media import derive_medium
@@ -209,6 +210,14 @@ def _grid_min(cost, lo: float, hi: float, step: float) -> tuple[float, np.ndarra
     return float(grid[int(np.argmin(values))]), grid, values
 
 
+#: How far (m) a plausible switching law moves the level the model's law finds (each propeller
+#: on its own depth, blended over a blade's radius: about a centimetre): no note within it.
+LAW_BIAS = 0.015
+#: A stated surface the dynamics put more than REFUSE_OFF (m) away, beyond REFUSE_SE standard
+#: errors and the law's bias, is refused: the log's depth reference is wrong.
+REFUSE_OFF, REFUSE_SE = 0.05, 5.0
+
+
 def estimate_surface(log: FlightLog, params: Parameters | None = None, engine: Engine | None = None) -> SurfaceEstimate:
     """The NED z of the water surface in the log's frame, from the dynamics (module docstring).
 
@@ -224,9 +233,21 @@ def estimate_surface(log: FlightLog, params: Parameters | None = None, engine: E
     -------
     SurfaceEstimate
     """
-    P = params or Parameters()
+    P0 = params or Parameters()
     engine = engine or Engine()
     zf = fused_depth(log)
+    # jointly with the switching law: the model's (15), and without its hysteresis band (a real
+    # vehicle has none); the law that fits the crossings best gives the level
+    fits = [_estimate(log, P, zf, engine) for P in (P0, P0.replace(z_hyst=0.0))]
+    best = min(fits, key=lambda e: e.evidence.get("chi2_min", math.inf) if e.z is not None else math.inf)
+    if best.z is None:
+        return fits[0]
+    best.evidence["law"] = "the model's (15)" if best is fits[0] else "(15) without its hysteresis band"
+    return best
+
+
+def _estimate(log: FlightLog, P, zf: np.ndarray, engine: Engine) -> SurfaceEstimate:
+    """The level under one switching law (:func:`estimate_surface`)."""
     zd = P["z_delta"]
     cost = _Cost(log, P, zf, engine)
     lo, hi = float(zf.min()) - zd - 0.02, float(zf.max()) + 0.02
@@ -338,16 +359,25 @@ def resolve_surface(log: FlightLog, params: Parameters | None = None, given=None
     else:
         surface = Surface(0.0, 0.0, "log", est)
     if surface.source in ("given", "log"):
-        notes += _disagreement(est, surface.z)
+        notes += _disagreement(est, surface.z, surface.source, log.source or "log")
     return replace(surface, notes=tuple(notes))
 
 
-def _disagreement(est: SurfaceEstimate, z: float) -> list[str]:
+def _disagreement(est: SurfaceEstimate, z: float, source: str = "log", name: str = "log") -> list[str]:
+    """Notes where the stated surface ``z`` and the estimate disagree beyond the estimate's own
+    uncertainty and the bias a plausible switching law leaves (:data:`LAW_BIAS`); a refusal where
+    they disagree by more than :data:`REFUSE_OFF` at high confidence (:data:`REFUSE_SE`)."""
     if est.z is None:
         where = "never meets" if est.medium == "air" else "never leaves"
         return [f"the dynamics show no surface crossing (the flight {where} the water), yet the surface is taken "
                 f"at z = {z:.4g} m"]
-    if abs(est.z - z) > 3.0 * est.se:
+    off = abs(est.z - z)
+    stated = "--surface-z" if source == "given" else "the CSV's z = 0, CONTRACTS' surface"
+    if off > REFUSE_OFF and off > REFUSE_SE * est.se + LAW_BIAS:
+        raise SurfaceError(f"{name}: refused (surface): the dynamics put the water surface at z = {est.z:.4f} "
+                           f"+- {est.se:.4f} m in the log's frame, {off:.3g} m from {stated} at {z:.4g} m: shift z, "
+                           f"or diagnose with --surface-z auto (or --surface-z {est.z:.4f})")
+    if off > 3.0 * est.se + LAW_BIAS:
         return [f"the dynamics put the surface at z = {est.z:.4f} +- {est.se:.4f} m in the log's frame, not at "
                 f"{z:.4f} m: check the depth reference (or use --surface-z auto)"]
     return []

@@ -1,6 +1,7 @@
 """Validation of a flight log, CSV or ULog: :func:`validate` raises an error naming the problem,
 the row and the column: a NaN or Inf, time that does not increase strictly, angles that look
-like degrees, a gap between samples longer than ``Checks.max_gap``, samples sparser than
+like degrees, a log whose pieces between gaps longer than ``Checks.max_gap`` are all shorter
+than :data:`MIN_PIECE_S` (gaps themselves are breaks: :func:`with_pieces`), samples sparser than
 ``Checks.min_rate``, a log shorter than ``Checks.min_duration`` and a ``medium`` column that
 contradicts the depth.
 """
@@ -8,7 +9,7 @@ contradicts the depth.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -51,6 +52,27 @@ class Checks:
     degrees: bool = True
 
 
+#: A piece between two gaps is diagnosed if it lasts this long (s): a segment of the folds.
+MIN_PIECE_S = 5.0
+
+
+def pieces(t: np.ndarray, max_gap: float) -> list[tuple[float, float]]:
+    """``(start, end)`` times of the pieces of a log between its gaps longer than ``max_gap``."""
+    cut = np.flatnonzero(np.diff(t) > max_gap)
+    starts = np.concatenate([[0], cut + 1])
+    ends = np.concatenate([cut, [len(t) - 1]])
+    return [(float(t[a]), float(t[b])) for a, b in zip(starts, ends)]
+
+
+def with_pieces(log: FlightLog, checks: Checks | None = None) -> FlightLog:
+    """The log, with its pieces and the gap that parts them in ``meta`` (``pieces``, ``max_gap``)
+    where it has gaps longer than ``checks.max_gap``: the diagnosis treats each gap as a break."""
+    checks = checks or Checks()
+    if not (np.diff(log.t) > checks.max_gap).any():
+        return log
+    return replace(log, meta={**log.meta, "pieces": pieces(log.t, checks.max_gap), "max_gap": checks.max_gap})
+
+
 def validate(log: FlightLog, checks: Checks | None = None) -> None:
     """Check a log; raise the first problem found, naming it (see the module docstring)."""
     checks = checks or Checks()
@@ -85,11 +107,14 @@ def validate(log: FlightLog, checks: Checks | None = None) -> None:
             f"at least {checks.min_rate:g} Hz"
         )
     if (dt > checks.max_gap).any():
-        i = int(np.argmax(dt > checks.max_gap))
-        raise SampleGapError(
-            f"{src}: gap of {dt[i]:.4g} s in the samples between {row_label(i)} and {row_label(i + 1)} "
-            f"(t = {log.t[i]:.6g} to {log.t[i + 1]:.6g} s), longer than the allowed {checks.max_gap:g} s"
-        )
+        spans = pieces(log.t, checks.max_gap)
+        if not any(b - a >= MIN_PIECE_S for a, b in spans):
+            i = int(np.argmax(dt > checks.max_gap))
+            raise SampleGapError(
+                f"{src}: no piece of the log between its gaps longer than {checks.max_gap:g} s lasts "
+                f"{MIN_PIECE_S:g} s (the first gap, of {dt[i]:.4g} s, between {row_label(i)} and {row_label(i + 1)}, "
+                f"t = {log.t[i]:.6g} to {log.t[i + 1]:.6g} s)"
+            )
     if checks.degrees:
         _check_degrees(log, src)
     if "medium" in log.extra:

@@ -10,9 +10,10 @@ import math
 
 import numpy as np
 
-from ..causes.attribution import THRESHOLDS
+from ..causes.attribution import REASONS, THRESHOLDS
 from ..evidence.evidence import Evidence
-from ..evidence.where import ZONES
+from ..evidence.switching import THRESHOLDS as SWITCHING_THRESHOLDS
+from ..evidence.where import Z_CELL, ZONES
 from ..log.flightlog import STATE_COLUMNS
 from ..log.surface import Surface
 
@@ -45,7 +46,8 @@ def diagnosis_json(d) -> dict:
         "implausible": a.implausible,
         "lookalikes": a.lookalikes,
         "switching": None if ev.switching is None else ev.switching.to_json(),
-        "delay": None if a.delay is None else a.delay.to_json(),
+        "increments": {k: _f(v) for k, v in a.increments.items()},
+        "remainder": [r.to_json() for r in a.remainder_fits],
         "ceiling": None if a.ceiling is None else _f(a.ceiling.explained),
         "remainder_ceiling": None if a.remainder is None else _f(a.remainder.explained),
         "model": {"effects": list(a.causes), "params": a.fitted_parameters(),
@@ -67,7 +69,8 @@ def diagnosis_json(d) -> dict:
                                            for s in seg.extrapolation]},
         "measured": a.measured,
         "checks": [c.to_json() for c in d.checks],
-        "thresholds": dict(THRESHOLDS, z_cell=4.0),
+        "thresholds": dict(THRESHOLDS, z_cell=Z_CELL, **SWITCHING_THRESHOLDS),
+        "threshold_reasons": dict(REASONS),
         "surface": _surface_json(d.surface),
         "mapping": d.log.meta.get("mapping"),
         "notes": list(a.notes) + ([] if d.surface is None else list(d.surface.notes)),

@@ -1,6 +1,7 @@
 """The self-contained HTML report of a diagnosis (plots embedded as PNG, no external files).
 
-Sections: the log and its water surface, the verdict and causes; the residual map (significant excess by DOF x medium, and
+Sections: the log and its water surface, the verdict and causes (each with its increment, importance and
+shrink), what the remainder depends on; the residual map (significant excess by DOF x medium, and
 the joint beta x speed bins of the leading DOF and medium); the time series of the leading
 DOFs' residual in units of the noise floor, with the significant intervals (the gap) marked
 and the residual left by the fitted effect; the spectra; simulation windows before and after
@@ -208,6 +209,15 @@ above the noise floor: before {_fmt(g['before'])} {g['unit']}, after {_fmt(g['af
     model = ("<p>Switch the fitted effect on in the model and the FMU with these parameters: <code>"
              + html.escape(", ".join(f"{k}={v:.6g}" for k, v in fitted.items())) + "</code></p>") if fitted else ""
     where = _table([(w["dof"], w["medium"], f"{w['share']:.1%}") for w in j["where"]], ["DOF", "medium", "share"])
+    causes = _table([(c, _fmt(j["increments"].get(c), 3), _fmt(j["importance"].get(c), 3),
+                      _fmt(j["cause_shrink"].get(c), 3)) for c in j["causes"]],
+                    ["cause", "increment (held-out share over the causes before it)",
+                     "importance (share lost when dropped, the rest refitted)",
+                     "shrink where it acts"]) if j["causes"] else ""
+    remainder = _table([(r["dependence"], r["form"], r["dof"], r["medium"], f"{r['share']:.1%}")
+                        for r in j.get("remainder") or []],
+                       ["what the remainder depends on", "fitted form", "DOF", "medium", "held-out share"]) \
+        if j.get("remainder") else ""
     cand = _table([(c["name"], _fmt(c["held_out_explained"], 3), _fmt(c["extrapolation_explained"], 3),
                     ", ".join(f"{k}={v:.4g}" for k, v in c["params"].items())) for c in j["candidates"]],
                   ["candidate", "held-out explained", "extrapolation", "fitted parameters"])
@@ -224,13 +234,16 @@ above the noise floor: before {_fmt(g['before'])} {g['unit']}, after {_fmt(g['af
                      f"{nm.get(k, {}).get('tau_s', 0.0):.3g}",
                      f"{comp[k]['log']:.3g}" if k in comp else "-") for k, v in j["noise"].items()],
                    ["column", "noise std (SI)", "of which coloured", "tau (s)", "estimator's own std"])
-    thr = _table([(k, v) for k, v in j["thresholds"].items()], ["threshold", "value"])
+    reasons = j.get("threshold_reasons") or {}
+    thr = _table([(k, v, reasons.get(k, "")) for k, v in j["thresholds"].items()], ["threshold", "value", "why"])
     spectra = _table([(s["dof"], s["medium"], f"{s['peak_hz']:.2f}", f"{s['peak_ratio']:.3g}") for s in j["spectra"]],
                      ["DOF", "medium", "peak (Hz)", "peak / median"])
     mapping = _table([(m["columns"], m["source"], m["conversion"]) for m in j.get("mapping") or []],
                      ["columns", "ULog topic.field", "conversion"]) if j.get("mapping") else ""
     body = "\n".join([
         head, model,
+        "<h2>The causes, each by what it adds</h2>" if causes else "", causes,
+        "<h2>What the gap no cause explains depends on (not causes)</h2>" if remainder else "", remainder,
         "<h2>Where: the residual map</h2>", where, _map_figure(d),
         "<h2>Time series, the gap marked</h2>", _series_figure(d),
         "<h2>Spectra of the residual</h2>", spectra, _spectra_figure(d),
