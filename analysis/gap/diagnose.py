@@ -277,14 +277,15 @@ def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution 
         return None, evidence
     ctx = FitContext(evidence, evidence.where.mask)
     resim = Resimulator(evidence, st.window_s, st.max_windows, through_surface=True)
-    # the check's law (fold by fold), and the library's search for the law on the band's evidence
-    # (its width and centre fitted): the one that shrinks the simulation across the surface most
+    # the check's law (fold by fold on the chunks, which hold the crossings' own increments), and
+    # the library's search for the law on the band's evidence (its values fitted on the weak-form
+    # residuals, which leave the crossings' intervals out): the one that shrinks the simulation
+    # across the surface most where it acts
     grid = fit_candidate(ctx, Candidate("surface_switching", fixed=_law_point(switching.laws[best], prep.params),
                                         effects=("surface_switching",), support=("surface",)))
     grid.fold_params = [dict(_law_point(switching.laws[n], prep.params)) for n in fold_laws]
     fitted = fit_candidate(ctx, LIBRARY["surface_switching"])
-    tried = [(resim.increment(law, None), law) for law in (grid, fitted)]
-    shrunk, law = max(tried, key=lambda p: p[0])
+    shrunk, law = max(((resim.increment(c, None), c) for c in (grid, fitted)), key=lambda p: p[0])
     evidence.meta["switching_law"] = {"law": best, "shrink": shrunk}
     if shrunk < CAUSE_SHRINK:
         return None, evidence

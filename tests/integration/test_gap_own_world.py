@@ -31,6 +31,7 @@ import numpy as np
 import pytest
 
 from analysis.cli import main
+from analysis.gap.causes.library import PLAUSIBLE
 from model.effects import EFFECTS
 from model.parameters import Parameters
 
@@ -62,7 +63,8 @@ DRAWS = {
 }
 LOG_UNIFORM = {"tau_m_air", "tau_m_water", "tau_servo", "h_sub", "w_surf", "w_switch", "delay_s", "c_unit"}
 
-#: relative tolerance per fitted parameter; None: weakly identifiable, only 0 <= fit <= 3 truth
+#: relative tolerance per fitted parameter; None: weakly identifiable, only within the plausible
+#: range (a blend's width at a crossing of 0.7 m/s, a band's drag at 5 cm/s of surge)
 TOLERANCE = {
     "quadratic_damping": {"Z_ww": 0.1, "X_uu": None, "Y_vv": None, "K_pp": None, "M_qq": None, "N_rr": None},
     "air_drag": {"X_uu_air": 0.15, "Y_vv_air": 0.15, "Z_ww_air": 0.15},
@@ -146,7 +148,8 @@ def test_a_random_truth_is_named_fitted_and_closes_the_gap(diagnosed, effect, k)
     for name, tol in TOLERANCE[effect].items():
         true = truth[name]
         if tol is None:
-            assert 0.0 <= fitted[name] <= 3.0 * abs(true) + 1e-12, (name, fitted[name], true)
+            lo, hi, _ = PLAUSIBLE[name]
+            assert lo <= fitted[name] <= hi, (name, fitted[name], true)
         else:
             assert abs(fitted[name] - true) <= tol * abs(true), (name, fitted[name], true, tol)
     assert result["gap"]["shrink"] >= MIN_SHRINK, result["gap"]
@@ -158,7 +161,6 @@ def test_a_random_truth_is_named_fitted_and_closes_the_gap(diagnosed, effect, k)
 def test_the_draws_lie_inside_the_plausible_ranges():
     """Every draw is inside the diagnosis's own plausible range of its parameter (so a fit there
     is not flagged), and the draws differ from the fixed truths of ``alioth synth``."""
-    from analysis.gap.causes.library import PLAUSIBLE
     from model.effects import TRUTH
 
     for effect in EFFECTS:

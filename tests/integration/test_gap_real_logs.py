@@ -69,8 +69,9 @@ def test_a_flight_in_one_medium_says_so(shifted):
     # a CSV is taken at its word (z = 0 is the surface) unless its dynamics contradict it beyond
     # 5 cm at high confidence: refused, the estimate and the option to use named
     with pytest.raises(SurfaceError, match=r"refused \(surface\): the dynamics put the water surface at z = "
-                                           rf"{off:.3f}\d \+- .*--surface-z auto"):
+                                           r"-?\d+\.\d+ \+- .*--surface-z auto") as refused:
         resolve_surface(log, kind="csv")
+    assert abs(float(str(refused.value).split("at z = ")[1].split()[0]) - off) < TOL_SURFACE
     with pytest.raises(SurfaceError, match="from --surface-z"):
         resolve_surface(log, given=off + 0.5, kind="ulog")
     near = resolve_surface(log, given=off + 0.01, kind="ulog")  # within the law's bias: no note

@@ -81,7 +81,7 @@ EXPLAINED_SHRINK = 0.5
 CAUSE_SHRINK = 0.2
 DICTIONARY_MARGIN = 0.15
 MAX_CAUSES = 3
-MAX_TRIALS = 5
+MAX_TRIALS = 3
 SCREEN_SHARE = 0.025
 SHRINK_TRIALS = 2
 PAIR_POOL = 4
@@ -115,7 +115,8 @@ REASONS = {
     "dictionary_margin": "a dependence outside the library 15 % ahead on the same remainder: clearly more than "
                          "the folds' scatter of a share (a few %)",
     "max_causes": "three causes: more cannot be told apart on a 100-s flight",
-    "max_trials": "the five best single fits are tried as additions (each a joint fit)",
+    "max_trials": "the three best single fits are tried as additions (each a joint fit, the causes' profiled "
+                  "values freed beside it)",
     "screen_share": "an addition is tried only if alone it removes 2.5 % of the held-out excess, half a further "
                     "cause's need: a term that explains nothing alone rarely adds 5 % beside others",
     "shrink_trials": "the two best passing additions are re-simulated per round",
@@ -290,17 +291,8 @@ def _trials(ctx: FitContext, singles: list, joint: CandidateResult | None, left_
     named = set(_effects(joint))
     names = [r.name for r in singles if r.name not in named and r.name not in left_out
              and r.held_out_explained >= SCREEN_SHARE]
-    return [(n, fit_candidate(ctx, combine(joint.candidate, joint.point, joint.theta, LIBRARY[n], polish=False)))
+    return [(n, fit_candidate(ctx, combine(joint.candidate, joint.point, joint.theta, LIBRARY[n])))
             for n in names[:MAX_TRIALS]]
-
-
-def _polished(ctx: FitContext, joint: CandidateResult | None, name: str, r: CandidateResult) -> CandidateResult:
-    """The trial ``r`` (``name`` added to ``joint``, screened without polish) refitted with the
-    causes' profiled values polished beside it (:func:`~.library.combine`); ``r`` itself for a
-    first cause, or where the causes have no profiled values."""
-    if joint is None or not joint.candidate.profiled or "+" in name:
-        return r
-    return fit_candidate(ctx, combine(joint.candidate, joint.point, joint.theta, LIBRARY[name]))
 
 
 def _need(name: str, first: bool) -> float:
@@ -393,14 +385,6 @@ def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shr
         passing.sort(key=lambda p: -p[0])
         named = False
         for share, name, r in passing[:SHRINK_TRIALS]:
-            polished = _polished(ctx, joint, name, r)
-            if polished is not r:  # judged again as fitted in full
-                t = test(ctx, polished, joint, _need(name, joint is None))
-                t.name = name
-                tests.append(t)
-                if not t.accepted:
-                    continue
-                share, r = t.share, polished
             beaten = dictionary_beats(share, remainders.fits(joint), DICTIONARY_MARGIN)
             if beaten is not None:
                 notes.append(f"{name} is not named: a dependence outside the library explains more of the same "

@@ -441,15 +441,14 @@ def _polish_all(evaluate, names, start: dict) -> dict:
     return cur
 
 
-def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candidate, polish: bool = True) -> Candidate:
+def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candidate) -> Candidate:
     """``base`` fitted jointly with ``other``.
 
     The linear parameters of both are refitted together at every profile point. The profile
     search runs ``other``'s search with ``base``'s profiled values at ``base_point``, then
-    (``polish``) polishes ``base``'s profiled values with ``other``'s best held, then
-    ``other``'s: a term fitted alone may have absorbed part of the other effect (a torque limit
-    mimicking quadratic damping), and is freed to move back. Without ``polish`` ``base``'s
-    profiled values stay (a quicker screening fit).
+    polishes ``base``'s profiled values with ``other``'s best held, then ``other``'s: a term
+    fitted alone may have absorbed part of the other effect (a torque limit mimicking quadratic
+    damping), and is freed to move back.
     """
     linear = tuple(dict.fromkeys(base.linear + other.linear))
     bounds = {**base.bounds, **other.bounds}
@@ -462,8 +461,6 @@ def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candid
         else:
             ev1(())
         op = dict(best1["point"])
-        if not polish:
-            return
         ev2, _ = _tracked(lambda p: evaluate(tuple(p) + tuple(op.items())))
         new_bp = _polish_all(ev2, base.refined(bp), bp) if base.profiled else bp
         if base.profiled:

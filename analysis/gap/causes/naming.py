@@ -12,7 +12,8 @@ decided without the held-out residuals the windows are scored on:
 * **where the gap lies** (:meth:`Resimulator.gap`, CONTRACTS' ``gap``): each held-out window
   weighted by the excess density of its bins (zone x tilt x speed, by DOF) in the TRAINING data
   of its fold, counting the bins significant there (:meth:`~..evidence.evidence.Evidence.bin_excess`):
-  the gap lies where the other folds say it lies.
+  the gap lies where the other folds say it lies; with a switching law in the model, where the
+  causes act (the crossings' own intervals are not in the residuals).
 
 Each fold's windows are simulated with the parameters fitted without that fold, the extrapolation
 windows with the all-training fit.
@@ -106,5 +107,9 @@ class Resimulator:
 
     def gap(self, joint) -> ShrinkResult:
         """The held-out windows with ``joint`` (None: the nominal model alone) against the nominal
-        model, where the gap lies (CONTRACTS' ``gap``: every window simulated, the focus marked)."""
-        return self._run(joint, None, self.gap_weights(), only_focus=False)
+        model, where the gap lies (CONTRACTS' ``gap``: every window simulated, the focus marked).
+        With a switching law in the model (``through_surface``) the gap lies at the crossings,
+        whose intervals the residuals leave out (a medium switch inside): the focus is then where
+        the causes act."""
+        weights = self.action(joint) if self.through_surface and joint is not None else self.gap_weights()
+        return self._run(joint, None, weights, only_focus=False)
