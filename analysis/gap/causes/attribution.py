@@ -248,11 +248,24 @@ def _test(ctx: FitContext, res: CandidateResult, base: CandidateResult | None, n
     return Test(res.name, share, z_gain, worst, ex, reason == "", reason or "accepted")
 
 
-def attribute(ctx: FitContext, with_ceiling: bool = True) -> Attribution:
+def attribute(ctx: FitContext, with_ceiling: bool = True, library: dict | None = None) -> Attribution:
     """Fit every candidate, select the causes, and give the verdict (module docstring); where
-    the gap lies is the residual map of the evidence (``ctx.evidence.where``)."""
+    the gap lies is the residual map of the evidence (``ctx.evidence.where``).
+
+    Parameters
+    ----------
+    ctx : FitContext
+        The residual data (or any object with its interface, e.g. a fleet's pooled context).
+    with_ceiling : bool
+        Compute the black-box ceiling.
+    library : dict, optional
+        Effect name -> :class:`~.library.Candidate`: the candidates to fit and combine
+        (default :data:`~.library.LIBRARY`). A fleet leaves out what stays per flight
+        (``command_delay``).
+    """
+    lib = LIBRARY if library is None else library
     where = ctx.evidence.where
-    singles = [fit_candidate(ctx, cand) for cand in LIBRARY.values()]
+    singles = [fit_candidate(ctx, cand) for cand in lib.values()]
     singles.sort(key=lambda r: -r.held_out_explained)
     ceil = ceiling(ctx) if with_ceiling and where.significant else None
     if not where.significant:
@@ -271,7 +284,7 @@ def attribute(ctx: FitContext, with_ceiling: bool = True) -> Attribution:
             break
     ranges = plausible_ranges(ctx.prep)
     if joint is None:
-        joint = _pair(ctx, singles, tests)
+        joint = _pair(ctx, singles, tests, lib)
         if joint is None:
             return Attribution(singles, [], None, "unexplained", ceil, None, tests, evidence=ctx.evidence)
         causes, stages = list(joint.candidate.effects), [joint]
@@ -282,12 +295,12 @@ def attribute(ctx: FitContext, with_ceiling: bool = True) -> Attribution:
             if r.name in causes or r.gain_ho <= 0 or tried >= MAX_TRIALS:
                 continue
             tried += 1
-            combo = combine(joint.candidate, joint.point, joint.theta, LIBRARY[r.name])
+            combo = combine(joint.candidate, joint.point, joint.theta, lib[r.name])
             trials.append(fit_candidate(ctx, combo))
         if not trials:
             break
         best = max(trials, key=lambda x: x.held_out_explained)
-        added = LIBRARY[best.candidate.effects[-1]]
+        added = lib[best.candidate.effects[-1]]
         t = _test(ctx, best, joint, NEXT_SHARE + NEXT_SHARE_PER_PARAM * max(0, added.n_params - 3))
         t.name = best.candidate.effects[-1]
         flags = implausible({n: v for n, v in best.params.items() if n in EFFECT_PARAMS[t.name]}, ranges)
@@ -319,7 +332,7 @@ def attribute(ctx: FitContext, with_ceiling: bool = True) -> Attribution:
                        evidence=ctx.evidence)
 
 
-def _pair(ctx: FitContext, singles: list, tests: list) -> CandidateResult | None:
+def _pair(ctx: FitContext, singles: list, tests: list, lib: dict) -> CandidateResult | None:
     """Where no candidate passes alone, two that only explain the gap together (each hiding
     the other: a damping fitted beside an unmodelled lag makes some segments worse): the pairs
     of the :data:`PAIR_POOL` best singles that remove anything, fitted jointly, the best
@@ -328,7 +341,7 @@ def _pair(ctx: FitContext, singles: list, tests: list) -> CandidateResult | None
     trials = []
     for i, a in enumerate(pool):
         for b in pool[i + 1:]:
-            trials.append(fit_candidate(ctx, combine(a.candidate, a.point, a.theta, LIBRARY[b.name])))
+            trials.append(fit_candidate(ctx, combine(a.candidate, a.point, a.theta, lib[b.name])))
     if not trials:
         return None
     best = max(trials, key=lambda x: x.held_out_explained)
