@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from analysis.cluster import SchedulerError  # shared with alioth fleet
+
 __all__ = ["SpecError", "StaleResultsError", "FmuMissingError", "SchedulerError"]
 
 
@@ -19,7 +21,3 @@ class StaleResultsError(ValueError):
 
 class FmuMissingError(ValueError):
     """The FMU to simulate does not exist or lacks a variable the spec uses."""
-
-
-class SchedulerError(ValueError):
-    """The Dask scheduler given with ``--scheduler`` cannot be reached."""

@@ -13,22 +13,21 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 from typing import Sequence
 
 from tqdm import tqdm
 
+from analysis.cluster import CONNECT_TIMEOUT, connect, local_cluster, n_workers
+
 from . import metrics as M
-from .errors import SchedulerError
 from .plan import run_seed
 from .runner import BatchResult, SimSettings, batch_result, run_batch
 from .spec import SweepSpec
 from .store import SweepStore
 
-__all__ = ["execute", "connect", "local_cluster", "n_workers"]
+__all__ = ["execute", "connect", "local_cluster", "n_workers", "CONNECT_TIMEOUT"]
 
 log = logging.getLogger(__name__)
-CONNECT_TIMEOUT = "20s"
 
 
 def _failed_rows(spec: SweepSpec, batch: Sequence[tuple[int, dict]], reason: str) -> BatchResult:
@@ -100,46 +99,6 @@ def _run_dask(client, data, sha, st, spec, batches, store, bar) -> None:
     except BaseException:
         client.cancel([f for f, _ in live.values()])
         raise
-
-
-def local_cluster(n_workers: int, processes: bool = True):
-    """A quiet ``distributed.LocalCluster`` of ``n_workers`` single-threaded workers: no
-    dashboard, its HTTP server on a free port (no clash with a cluster already on 8787)."""
-    from distributed import LocalCluster
-
-    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=processes, dashboard_address=":0",
-                        scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
-
-
-def connect(scheduler, workers: int | None):
-    """``(client, close)``: ``scheduler`` itself if it is a Client (``close`` None), a client of the
-    scheduler at that address, or of a new LocalCluster of ``workers`` single-threaded worker
-    processes (default: one per core); ``close()`` closes what was opened here."""
-    from distributed import Client
-
-    if scheduler is not None and not isinstance(scheduler, str):
-        return scheduler, None
-    if scheduler is not None:
-        try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} within {CONNECT_TIMEOUT}: "
-                                 f"{type(exc).__name__}: {exc}") from None
-        return client, client.close
-    cluster = local_cluster(workers or os.cpu_count() or 1)
-    client = Client(cluster)
-
-    def close():
-        client.close()
-        cluster.close()
-
-    return client, close
-
-
-def n_workers(client) -> int:
-    """Worker threads of the cluster behind ``client``."""
-    info = client.scheduler_info()
-    return sum(w.get("nthreads", 1) for w in info.get("workers", {}).values()) or 1
 
 
 def execute(client, data: bytes, sha: str, st: SimSettings, spec: SweepSpec,

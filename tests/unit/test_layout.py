@@ -17,8 +17,9 @@ ANALYSIS = ROOT / "analysis"
 ROOMS = ("linear", "mission", "gap", "sweep")
 #: room -> the rooms of analysis it may import (besides itself and model)
 ALLOWED = {"linear": set(), "mission": set(), "gap": {"mission"}, "sweep": {"mission"}}
-#: the shared top-level modules a room's command-line modules may use
-SHARED = {"cli", "params_cli"}
+#: the shared top-level modules a room may use (its command line; the Dask clusters of the rooms
+#: that run in parallel)
+SHARED = {"cli", "params_cli", "cluster"}
 MAX_LINES = 600
 GAP = ANALYSIS / "gap"
 #: analysis/gap in order: the errors and the plant (the base every stage uses), the five stages,
