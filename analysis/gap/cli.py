@@ -105,24 +105,9 @@ def _add_surface_option(p) -> None:
 
 def _read(args, checks=None, validated: bool = True):
     """The log of ``args.log`` (ULog options applied) and its kind, ``ulog`` or ``csv``."""
-    from .log.px4 import OMEGA_SCALE
-    from .log.read import is_ulog, read_log
-    from .log.ulog import read_ulog
-    from .log.validate import validate
+    from .log.read import read_any
 
-    path = Path(args.log)
-    if is_ulog(path):
-        scale = OMEGA_SCALE if args.omega_scale is None else args.omega_scale
-        log = read_ulog(path, omega_scale=scale, beta=args.beta, tilt_channel=args.tilt_channel)
-        if validated:
-            validate(log, checks)
-        return log, "ulog"
-    given = [o for o, v in (("--omega-scale", args.omega_scale), ("--beta", args.beta),
-                            ("--tilt-channel", args.tilt_channel)) if v is not None]
-    if given:
-        raise ValueError(f"{', '.join(given)} appl{'y' if len(given) > 1 else 'ies'} to PX4 ULog files only "
-                         f"({path} is not one)")
-    return read_log(path, checks), "csv"
+    return read_any(args.log, checks, args.omega_scale, args.beta, args.tilt_channel, validated)
 
 
 def _say(lines) -> None:

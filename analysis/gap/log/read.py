@@ -13,7 +13,7 @@ from .flightlog import FlightLog
 from .ulogwrite import MAGIC
 from .validate import Checks, validate
 
-__all__ = ["is_ulog", "read_log"]
+__all__ = ["is_ulog", "read_log", "read_any"]
 
 
 def is_ulog(path) -> bool:
@@ -58,3 +58,41 @@ def read_log(path, checks: Checks | None = None) -> FlightLog:
         log = read_csv(path)
     validate(log, checks)
     return log
+
+
+def read_any(path, checks: Checks | None = None, omega_scale: float | None = None, beta: float | None = None,
+             tilt_channel: int | None = None, validated: bool = True) -> tuple[FlightLog, str]:
+    """Read a CSV or a PX4 ULog with the options of ``alioth diagnose``; returns the log and its
+    kind, ``"ulog"`` or ``"csv"``.
+
+    Parameters
+    ----------
+    path : str or Path
+    checks : Checks, optional
+    omega_scale, beta, tilt_channel : optional
+        ULog only (:func:`~.ulog.read_ulog`): the motor speed of a full command (default
+        :data:`~.px4.OMEGA_SCALE`), a fixed tilt, the tilt's ``actuator_outputs`` channel.
+    validated : bool
+        Validate a ULog (a CSV always is).
+
+    Raises
+    ------
+    LogError
+        As :func:`read_log`; a ``ValueError`` if a ULog option is given for a CSV.
+    """
+    from .px4 import OMEGA_SCALE
+    from .ulog import read_ulog
+
+    path = Path(path)
+    if is_ulog(path):
+        scale = OMEGA_SCALE if omega_scale is None else omega_scale
+        log = read_ulog(path, omega_scale=scale, beta=beta, tilt_channel=tilt_channel)
+        if validated:
+            validate(log, checks)
+        return log, "ulog"
+    given = [o for o, v in (("--omega-scale", omega_scale), ("--beta", beta), ("--tilt-channel", tilt_channel))
+             if v is not None]
+    if given:
+        raise ValueError(f"{', '.join(given)} appl{'y' if len(given) > 1 else 'ies'} to PX4 ULog files only "
+                         f"({path} is not one)")
+    return read_log(path, checks), "csv"
