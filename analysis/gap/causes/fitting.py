@@ -291,6 +291,26 @@ class CandidateResult:
             out[name] = float(np.sqrt((k - 1) / k * np.sum((vals - vals.mean()) ** 2))) if k > 1 else float("nan")
         return out
 
+    def fits_on(self, train) -> list:
+        """Every profile point searched, fitted on the segments ``train`` alone as a fold's fit is
+        (its linear parameters solved on them from the table's linearisation, within their
+        bounds): ``[(chi-square on train, values)]``, best first. No new table is computed: a
+        fleet refits its causes on each flight, or on its first flights, from the tables of the
+        pooled fit."""
+        cand = self.candidate
+        train = np.asarray(train, dtype=int)
+        out = []
+        for point, t in self.tables.items():
+            delta = _solve(t, train, cand)
+            values = dict(cand.fixed)
+            values.update(point)
+            for n, d in zip(cand.linear, delta):
+                lo, hi = cand.bounds.get(n, (-np.inf, np.inf))
+                values[n] = float(min(max(t.theta[n] + float(d), lo), hi))
+            out.append((float(_chi2(t, train, delta).sum()), values))
+        out.sort(key=lambda x: x[0])
+        return out
+
     def fold_explained(self) -> np.ndarray:
         """Explained share per fold (NaN where a fold has no excess)."""
         ex = self.excess_f
