@@ -294,7 +294,7 @@ class CandidateResult:
     def fits_on(self, train) -> list:
         """Every profile point searched, fitted on the segments ``train`` alone as a fold's fit is
         (its linear parameters solved on them from the table's linearisation, within their
-        bounds): ``[(chi-square on train, values)]``, best first. No new table is computed: a
+        bounds): ``[(chi-square on train, point, values)]``, best first. No new table is computed: a
         fleet refits its causes on each flight, or on its first flights, from the tables of the
         pooled fit."""
         cand = self.candidate
@@ -307,7 +307,7 @@ class CandidateResult:
             for n, d in zip(cand.linear, delta):
                 lo, hi = cand.bounds.get(n, (-np.inf, np.inf))
                 values[n] = float(min(max(t.theta[n] + float(d), lo), hi))
-            out.append((float(_chi2(t, train, delta).sum()), values))
+            out.append((float(_chi2(t, train, delta).sum()), point, values))
         out.sort(key=lambda x: x[0])
         return out
 
