@@ -12,7 +12,7 @@ from __future__ import annotations
 import logging
 import os
 
-__all__ = ["CONNECT_TIMEOUT", "SchedulerError", "local_cluster", "connect", "n_workers"]
+__all__ = ["CONNECT_TIMEOUT", "SchedulerError", "worker_environ", "local_cluster", "connect", "n_workers"]
 
 CONNECT_TIMEOUT = "20s"
 
@@ -21,13 +21,28 @@ class SchedulerError(ValueError):
     """The Dask scheduler given with ``--scheduler`` cannot be reached."""
 
 
+def worker_environ() -> dict:
+    """The environment Dask gives the worker processes it spawns, without its
+    ``MALLOC_TRIM_THRESHOLD_``: a fixed trim threshold turns glibc's dynamic mmap threshold off, so
+    that every large temporary array is mapped and unmapped again (the gap diagnosis of a flight
+    ran 1.7 times slower in such a worker than in this process)."""
+    import dask
+
+    env = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}) or {})
+    env.pop("MALLOC_TRIM_THRESHOLD_", None)
+    return env
+
+
 def local_cluster(n_workers: int, processes: bool = True):
     """A quiet ``distributed.LocalCluster`` of ``n_workers`` single-threaded workers: no
-    dashboard, its HTTP server on a free port (no clash with a cluster already on 8787)."""
+    dashboard, its HTTP server on a free port (no clash with a cluster already on 8787), the
+    workers' environment :func:`worker_environ`."""
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=processes, dashboard_address=":0",
-                        scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ()}):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=processes, dashboard_address=":0",
+                            scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
 
 
 def connect(scheduler, workers: int | None):
