@@ -25,6 +25,7 @@ SUBCOMMANDS = {
     "stta": ("analysis.linear.cli", "singular thrust tilt angles: closed forms, values, sign flips"),
     "synth": ("analysis.gap.cli", "a synthetic flight log of the standard mission"),
     "diagnose": ("analysis.gap.cli", "sim-to-real gap diagnosis of a flight log"),
+    "fleet": ("analysis.gap.cli", "many flights of one vehicle diagnosed together"),
     "convert": ("analysis.gap.cli", "a PX4 ULog as the flight-log CSV, with the mapping used"),
     "sweep": ("analysis.sweep.cli", "Monte Carlo and parameter sweeps through the FMU"),
     "mission": ("analysis.mission.cli", "fly the standard mission through the FMU and plot it"),

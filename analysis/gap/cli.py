@@ -1,5 +1,5 @@
-"""``alioth synth``, ``alioth diagnose`` and ``alioth convert``: the command-line side of the gap
-diagnosis."""
+"""``alioth synth``, ``alioth diagnose``, ``alioth fleet`` and ``alioth convert``: the command-line
+side of the gap diagnosis."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ __all__ = ["register"]
 
 
 def register(sub, name: str) -> None:
-    """Add the parser of subcommand ``name`` (``synth``, ``diagnose`` or ``convert``)."""
+    """Add the parser of subcommand ``name`` (``synth``, ``diagnose``, ``fleet`` or ``convert``)."""
     if name == "synth":
         p = sub.add_parser("synth", help="a synthetic flight log of the standard mission",
                            description="Fly the standard mission closed loop on the truth plant with "
@@ -61,6 +61,8 @@ def register(sub, name: str) -> None:
                             "statistics (exit 2 if the log is refused)")
         add_param_option(p)
         p.set_defaults(func=_diagnose)
+    elif name == "fleet":
+        _register_fleet(sub)
     elif name == "convert":
         from analysis.params_cli import add_param_option
 
@@ -74,8 +76,99 @@ def register(sub, name: str) -> None:
         _add_surface_option(p)
         add_param_option(p)
         p.set_defaults(func=_convert)
-    else:  # pragma: no cover - analysis.cli only routes these three names here
+    else:  # pragma: no cover - analysis.cli only routes these four names here
         raise ValueError(f"analysis.gap.cli has no subcommand {name!r}")
+
+
+def _register_fleet(sub) -> None:
+    from analysis.params_cli import add_param_option
+
+    p = sub.add_parser("fleet", help="many flights of one vehicle diagnosed together",
+                       description="Diagnose every flight log (CSV or ULog) alone, in parallel, then all together: "
+                                   "the vehicle's causes pooled over the flights (held out by flight), each flight's "
+                                   "own fit of their parameters, and the flights after which they change. An "
+                                   "interrupted fleet resumes (--store). See docs/fleet.md.")
+    p.add_argument("logs", nargs="+", metavar="LOG", help="flight logs, or folders of logs (*.csv, *.ulg, in name order)")
+    p.add_argument("--json", required=True, metavar="OUT", help="write the fleet's JSON here ('-': stdout)")
+    p.add_argument("--report", metavar="OUT.html", help="also write a self-contained HTML report")
+    p.add_argument("--fmu-out", metavar="PATH",
+                   help="also write the calibrated FMU: the model with the fleet's causes, its flights (names, "
+                        "SHA-256) in modelDescription.xml")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on this Dask scheduler (e.g. tcp://10.0.0.5:8786) instead of an embedded local cluster")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes of the embedded cluster (default: one per core; 0: in this process, no Dask)")
+    p.add_argument("--store", metavar="DIR",
+                   help="where the flights' results are kept, to resume (default: OUT without its suffix, .parts)")
+    p.add_argument("--restart", action="store_true", help="forget the results kept in --store")
+    p.add_argument("--max-gap", type=float, default=0.1, metavar="S",
+                   help="longest allowed gap between samples (s, default 0.1)")
+    p.add_argument("--min-duration", type=float, default=20.0, metavar="S",
+                   help="shortest log diagnosed (s, default 20)")
+    _add_ulog_options(p)
+    _add_surface_option(p)
+    p.add_argument("--no-ceiling", action="store_true", help="skip the black-box ceiling (faster)")
+    p.add_argument("--noise", choices=("data", "log"), default="data",
+                   help="the noise floor's standard deviations: from the data (default) or the log's sigma_* columns")
+    p.add_argument("--skip-check", action="append", default=[], metavar="NAME",
+                   help="for experts: do not run this refusal check (as alioth diagnose)")
+    p.add_argument("--progress", action="store_true", help="show the progress bars even when stderr is not a terminal")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_param_option(p)
+    p.set_defaults(func=_fleet)
+
+
+def _fleet(args) -> int:
+    from analysis.cli import emit_json
+    from analysis.params_cli import parameters_from
+
+    from .checks.refusals import Refusals, parse_skip
+    from .diagnose import Settings
+    from .fleet import FleetOptions, run_fleet
+
+    params = parameters_from(args)
+    settings = Settings(ceiling=not args.no_ceiling, noise=args.noise, refusals=Refusals(skip=parse_skip(args.skip_check)))
+    options = FleetOptions(params=dict(params.overrides), settings=settings, max_gap=args.max_gap, min_duration=args.min_duration,
+                           omega_scale=args.omega_scale, beta=args.beta, tilt_channel=args.tilt_channel,
+                           surface_z=args.surface_z)
+    out = None if args.json in ("-", "") else Path(args.json)
+    store = Path(args.store) if args.store else (out.with_suffix(".parts") if out else Path("fleet.parts"))
+    for target, flag in ((out, "--json"), (args.report and Path(args.report), "--report"),
+                         (args.fmu_out and Path(args.fmu_out), "--fmu-out")):
+        if target and target.parent and not target.parent.exists():
+            raise ValueError(f"{flag}: folder {str(target.parent)!r} does not exist")
+    progress = not args.no_progress and (sys.stderr.isatty() or args.progress)
+    try:
+        res = run_fleet(args.logs, options, store=store, scheduler=args.scheduler, workers=args.workers,
+                        progress=progress, restart=args.restart)
+    except KeyboardInterrupt:
+        print(f"alioth fleet: interrupted; the flights done are kept in {store}: run the same command again to "
+              f"resume", file=sys.stderr)
+        return 130
+    obj = res.json
+    for e in obj["flights"]:
+        if e["refused"]:
+            print(f"alioth fleet: {e['name']}: refused: {e['refused']}", file=sys.stderr)
+    if args.report:
+        from .fleet.report import write_report
+
+        write_report(obj, args.report)
+        obj["report"] = str(args.report)
+    if args.fmu_out:
+        from .fleet.calibrated import write_fleet_fmu
+
+        fmu = write_fleet_fmu(obj, res.jobs, params, args.fmu_out)
+        obj["fmu"] = fmu.to_json()
+        print(f"alioth fleet: wrote the calibrated FMU {fmu.path} ({len(fmu.params)} default(s) changed)",
+              file=sys.stderr)
+    emit_json(obj, None if out is None else str(out))
+    v = obj["vehicle"]
+    said = (f"vehicle {v['verdict']} (causes: {', '.join(v['causes']) or '-'}, shrink {v['gap']['shrink']:.2f})"
+            if v else "no fleet diagnosis (fewer than two flights not refused)")
+    print(f"alioth fleet: {len(obj['flights'])} flights ({res.ran} diagnosed, {res.stored} kept from {store}, "
+          f"{obj['fleet']['refused']} refused); {said}; {len(obj['changes'])} change(s)"
+          + (f"; wrote {out}" if out else ""), file=sys.stderr)
+    return 0
 
 
 def _add_ulog_options(p) -> None:

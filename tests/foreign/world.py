@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 
-from analysis.mission import Controller, standard_mission
+from analysis.mission import Controller, Waypoint, standard_mission
 from model.parameters import Parameters
 
 from .config import PlantConfig
@@ -34,7 +34,7 @@ __all__ = ["Flight", "FlightResult", "fly", "mission", "STATE_COLUMNS", "COMMAND
 STATE_COLUMNS = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
 COMMAND_COLUMNS = ["omega1", "omega2", "omega3", "omega4", "beta"]
 OMEGA_MAX = {"dry": 2500.0, "wet": 150.0}
-MISSIONS = ("standard", "tilts", "twice", "skim", "skim_twice")
+MISSIONS = ("standard", "tilts", "twice", "skim", "skim_twice", "air", "water")
 
 
 @dataclass(frozen=True)
@@ -84,7 +84,8 @@ class FlightResult:
 
 
 def mission(name: str):
-    """The mission flown: the standard one, or its tilt variant."""
+    """The mission flown: the standard one or a variant (:data:`MISSIONS`; ``air`` and ``water``:
+    a fleet's flights that never leave one medium)."""
     m = standard_mission()
     if name == "standard":
         return m
@@ -104,7 +105,32 @@ def mission(name: str):
                 wps.append(w)
         m = replace(m, waypoints=tuple(wps))
         return m if name == "skim" else _twice(m)
+    if name == "air":  # a fleet's air-only flight: the standard mission's hover and dashes, 40 s
+        return _air(m)
+    if name == "water":  # a fleet's dive: the standard mission's underwater part, started submerged
+        return _water(m)
     raise ValueError(f"unknown mission {name!r}; known: {', '.join(MISSIONS)}")
+
+
+def _air(m):
+    """40 s in air: the standard mission's hover, dash and yaw, then dashes back at other heights."""
+    deg = math.pi / 180
+    b = m.waypoints[0].beta
+    pts = ((0.0, (0.0, 0.0, -1.5), 0.0), (4.0, (0.0, 0.0, -1.5), 0.0), (9.0, (6.0, 0.0, -1.5), 0.0),
+           (13.0, (6.0, 0.0, -1.5), 30 * deg), (18.0, (6.0, 3.0, -2.0), 30 * deg),
+           (24.0, (0.0, 3.0, -1.2), 90 * deg), (29.0, (0.0, 0.0, -1.8), 0.0), (35.0, (4.0, 0.0, -1.5), 0.0),
+           (40.0, (0.0, 0.0, -1.5), 0.0))
+    return replace(m, waypoints=tuple(Waypoint(t, pos, psi, b) for t, pos, psi in pts), duration=40.0)
+
+
+def _water(m):
+    """The standard mission's underwater part (from the dive to the ascent's start), started at
+    rest 0.6 m deep: translation, a yaw turn, the tilt sweep, depth changes; 48 s."""
+    t0, t1 = 16.0, 64.0
+    wps = tuple(replace(w, t=w.t - t0) for w in m.waypoints if t0 <= w.t <= t1)
+    x, y, z = wps[0].pos
+    start = (x, y, z, 0.0, 0.0, wps[0].psi, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return replace(m, waypoints=wps, duration=t1 - t0, initial_state=start)
 
 
 def _twice(m):

@@ -17,7 +17,8 @@ from pathlib import Path
 
 from model.parameters import TABLE
 
-__all__ = ["CalibratedFMU", "calibrated_values", "provenance_of", "write_calibrated_fmu"]
+__all__ = ["CalibratedFMU", "calibrated_values", "provenance_of", "write_calibrated_fmu", "build_calibrated",
+           "sha256_of", "values_of"]
 
 
 @dataclass(frozen=True)
@@ -42,10 +43,19 @@ class CalibratedFMU:
         return {"path": str(self.path), "guid": self.guid, "params": self.params, "provenance": self.provenance}
 
 
+def values_of(P) -> dict:
+    """Parameter name -> value of ``P`` (a Parameters), for those that differ from Table I."""
+    return {p.name: float(P[p.name]) for p in TABLE if float(P[p.name]) != float(p.value)}
+
+
 def calibrated_values(diagnosis) -> dict:
     """Parameter name -> default of the calibrated FMU, for those that differ from Table I."""
-    P = diagnosis.params.replace(**diagnosis.fitted_parameters())
-    return {p.name: float(P[p.name]) for p in TABLE if float(P[p.name]) != float(p.value)}
+    return values_of(diagnosis.params.replace(**diagnosis.fitted_parameters()))
+
+
+def sha256_of(path) -> str:
+    """SHA-256 of a file (hex)."""
+    return _sha256(Path(path))
 
 
 def _sha256(path: Path) -> str:
@@ -78,6 +88,18 @@ def write_calibrated_fmu(diagnosis, out, log_path, date: _dt.datetime | None = N
     date : datetime, optional
         Default: now (UTC).
     """
+    return build_calibrated(out, calibrated_values(diagnosis), provenance_of(diagnosis, log_path, date))
+
+
+def build_calibrated(out, values: dict, text: str) -> CalibratedFMU:
+    """The standard FMU rebuilt with the defaults ``values`` (name -> value), ``text`` recorded as
+    where they came from (the model's and each changed parameter's description).
+
+    Raises
+    ------
+    ValueError
+        If the folder of ``out`` does not exist.
+    """
     from fmu_build.cli import DOCS
     from fmu_build.defaults import with_defaults
     from fmu_build.package import build_fmu
@@ -86,8 +108,6 @@ def write_calibrated_fmu(diagnosis, out, log_path, date: _dt.datetime | None = N
     out = Path(out)
     if out.parent and not out.parent.exists():
         raise ValueError(f"--fmu-out: folder {str(out.parent)!r} does not exist")
-    values = calibrated_values(diagnosis)
-    text = provenance_of(diagnosis, log_path, date)
     report = build_fmu(out, spec=with_defaults(default_spec(), values, text),
                        documentation=DOCS if DOCS.is_file() else None)
-    return CalibratedFMU(report.path, report.guid, values, text)
+    return CalibratedFMU(report.path, report.guid, dict(values), text)
