@@ -38,12 +38,12 @@ import numpy as np
 
 from model.parameters import NAMES
 
-__all__ = ["Z_CHANGE", "MIN_RELATIVE", "flight_fits", "by_flights", "change_points"]
+__all__ = ["Z_CHANGE", "MIN_RELATIVE", "flight_fits", "fleet_fits", "by_flights", "change_points"]
 
 #: Least significance of a change point (standard deviations of the difference of the means).
 Z_CHANGE = 5.0
 #: Least relative difference of the two groups' means for a change.
-MIN_RELATIVE = 0.1
+MIN_RELATIVE = 0.05
 
 
 def _jackknife(values: list, names) -> dict:
@@ -59,10 +59,13 @@ def _best(joint, train) -> dict:
     return joint.fits_on(train)[0][2]
 
 
-def flight_fits(joint, ctx) -> dict:
-    """``param -> [{"flight", "value", "se", "identified"}]`` in flight order (module docstring)."""
+def flight_fits(result, ctx, names=None) -> dict:
+    """``param -> [{"flight", "value", "se", "identified"}]`` in flight order of the fitted
+    candidate ``result`` (a :class:`~analysis.gap.causes.fitting.CandidateResult` of the pooled
+    context), for its parameters ``names`` (default all) (module docstring)."""
+    joint = result
     cand = joint.candidate
-    names = list(joint.params)
+    names = list(joint.params) if names is None else [n for n in names if n in joint.params]
     seg = ctx.seg
     out = {n: [] for n in names}
     for i, f in enumerate(ctx.flights):
@@ -97,6 +100,25 @@ def flight_fits(joint, ctx) -> dict:
     return out
 
 
+def fleet_fits(att, ctx, effects) -> dict:
+    """Each flight's own fit of the parameters of ``effects`` (the fleet's causes and those a
+    flight names): from the fleet's joint model for its causes, else from the pooled single fit
+    of the effect; ``{"params": {param: entries}, "effect": {param: effect}}``."""
+    from model.effects import EFFECT_PARAMS
+
+    params, effect_of = {}, {}
+    by_name = {r.name: r for r in att.singles}
+    for eff in effects:
+        source = att.joint if att.joint is not None and eff in att.causes else by_name.get(eff)
+        if source is None:
+            continue
+        names = [n for n in EFFECT_PARAMS.get(eff, ()) if n in source.params and n not in params]
+        for n, entries in flight_fits(source, ctx, names).items():
+            params[n] = entries
+            effect_of[n] = eff
+    return {"params": params, "effect": effect_of}
+
+
 def by_flights(joint, ctx) -> list:
     """``[{"n_flights", "params", "params_se"}]`` for the first ``k = 2 .. n`` flights."""
     seg = ctx.seg
@@ -127,7 +149,7 @@ def _group(entries: list) -> tuple[float, float]:
     return m, se
 
 
-def change_points(fits: dict) -> list:
+def change_points(fits: dict, effect_of: dict | None = None) -> list:
     """``[{"param", "flight", "before", "after", "before_se", "after_se", "z", "index"}]``: the
     change point of each parameter that passes the test (module docstring), largest ``z`` first;
     ``flight`` is the first flight of the new value, ``index`` its place in the fleet."""
@@ -149,7 +171,8 @@ def change_points(fits: dict) -> list:
         rel = abs(mb - ma) / max(abs(ma), abs(mb), 1e-300)
         if z >= Z_CHANGE and rel >= MIN_RELATIVE:
             i, e = ok[j]
-            out.append({"param": name, "flight": e["flight"], "index": int(i), "before": ma, "after": mb,
+            out.append({"param": name, "effect": (effect_of or {}).get(name), "flight": e["flight"], "index": int(i),
+                        "before": ma, "after": mb,
                         "before_se": sa, "after_se": sb, "z": float(z), "relative": float(rel),
                         "default": float(_default(name))})
     out.sort(key=lambda c: -c["z"])

@@ -1,7 +1,7 @@
 """Where a fleet's work runs: in this process, or on a Dask cluster, each flight's calls on the
 process that keeps it.
 
-:class:`InProcess` runs every call at once here (``--workers 0``). :class:`OnDask` runs on a Dask
+:class:`InProcess` runs every call here (``--workers 0``). :class:`OnDask` runs on a Dask
 cluster (the embedded local one by default, :func:`analysis.cluster.connect`): each flight's
 diagnosis as a task on any worker (the scheduler spreads them), and the pooled fit's calls on a
 :class:`~.flight.Host` actor per worker (a call goes straight to its worker: ~3 ms where a task
@@ -22,31 +22,29 @@ __all__ = ["InProcess", "OnDask", "Flights"]
 log = logging.getLogger(__name__)
 
 
-class _Done:
-    """A call already made: its value, or the exception it raised."""
+class _Later:
+    """A call made when its result is asked for (so that a fleet run in this process stores each
+    flight as it is done, before the next one starts)."""
 
     def __init__(self, fn, args):
-        try:
-            self.value, self.error = fn(*args), None
-        except Exception as exc:  # noqa: BLE001 - raised again by result(), as a future would
-            self.value, self.error = None, exc
+        self.fn, self.args, self.done, self.value = fn, args, False, None
 
     def result(self):
-        if self.error is not None:
-            raise self.error
+        if not self.done:
+            self.value, self.done = self.fn(*self.args), True
         return self.value
 
 
 class InProcess:
-    """Every call made at once in this process."""
+    """Every call made in this process, when its result is asked for."""
 
     workers = ["local"]
 
     def submit(self, fn, *args):
-        return _Done(fn, args)
+        return _Later(fn, args)
 
     def call(self, worker: str, name: str, *args):
-        return _Done(getattr(F, name), args)
+        return _Later(getattr(F, name), args)
 
     def as_completed(self, futures):
         return iter(futures)

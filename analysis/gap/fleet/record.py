@@ -8,7 +8,8 @@
   ``candidates`` with ``params`` and ``params_se``, ``gap``, ``explained``, ``model``, ``tests``,
   ``notes``, ...), pooled over the flights, ``gap`` held out by flight; and ``flights_used``,
   ``folds`` (``"flights"``), ``flight_gap`` (each flight's gap before and after),
-  ``flight_fits`` (each flight's own fit of the causes' parameters with its standard error),
+  ``flight_fits`` (each flight's own fit, with its standard error, of the parameters of the fleet's
+  causes and of the effects any flight names; ``flight_fit_effects`` says whose),
   ``by_flights`` (the pooled values and standard errors on the first ``k`` flights);
 * ``changes``: ``{"param", "flight", "before", "after"}`` (with ``before_se``, ``after_se``,
   ``z``, ``index``) for each parameter that changes between flights, or an empty list.
@@ -69,7 +70,8 @@ def vehicle_json(v: Vehicle, fits: dict, by_k: list, timings: dict) -> dict:
         "per_flight": {"effects": list(PER_FLIGHT), "delay_s": {f.name: f.delay_s for f in ctx.flights}},
         "significance": {"max_z": ctx.evidence.where.max_z},
         "flight_gap": v.flight_shrink,
-        "flight_fits": fits,
+        "flight_fits": fits["params"],
+        "flight_fit_effects": fits["effect"],
         "by_flights": by_k,
         "thresholds": dict(THRESHOLDS, z_change=Z_CHANGE, min_relative_change=MIN_RELATIVE),
         "calls": dict(ctx.calls),

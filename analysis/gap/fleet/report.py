@@ -42,10 +42,12 @@ def _table(rows, header) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-def _fitted(v: dict) -> list:
-    """The parameters the fleet's causes fit (identified by some flight), in the model's order."""
+def _fitted(v: dict, changes: list) -> list:
+    """The parameters fitted flight by flight that some flight identifies, the changing ones first,
+    then the fleet's causes', then the others."""
     fits = v.get("flight_fits") or {}
-    return [n for n in (v.get("model") or {}).get("params", {}) if any(e["identified"] for e in fits.get(n, []))]
+    order = [c["param"] for c in changes] + list((v.get("model") or {}).get("params", {})) + list(fits)
+    return [n for n in dict.fromkeys(order) if any(e["identified"] for e in fits.get(n, []))][:12]
 
 
 def _intervals_figure(v: dict, names: list) -> str:
@@ -89,7 +91,7 @@ def _by_flight_figure(v: dict, names: list, changes: list) -> str:
                 continue
             style = "o" if e["identified"] else "x"
             ax.errorbar([i], [e["value"]], yerr=[2 * (e["se"] or 0.0)], fmt=style, color="C0", capsize=3)
-        pooled = v["model"]["params"].get(name)
+        pooled = (v.get("model") or {}).get("params", {}).get(name)
         if pooled is not None:
             ax.axhline(pooled, color="C2", lw=1, ls="--", label="fleet")
         c = by_param.get(name)
@@ -126,13 +128,14 @@ def render(obj: dict) -> str:
               "<h3>Each flight predicted by the causes fitted on the others</h3>",
               _table([[f["flight"], f["before"], f["after"], f["shrink"]] for f in v.get("flight_gap", [])],
                      ["flight", "before (m/s)", "after (m/s)", "shrink"])]
-    names = _fitted(v)
+    names = _fitted(v, changes)
+    pooled_names = [n for n in names if n in v["model"]["params"]]
     se = v["model"].get("params_se", {})
     parts += ["<h3>The fitted parameters</h3>",
               _table([[n, v["model"]["params"][n], se.get(n)] for n in v["model"]["params"]],
                      ["parameter", "fleet", "standard error"]),
               "<h3>Each fitted parameter's interval against the number of flights (+- 2 standard errors)</h3>",
-              _intervals_figure(v, names),
+              _intervals_figure(v, pooled_names),
               "<h3>Flight by flight (each flight's own fit, +- 2 standard errors; x: not identified by it)</h3>",
               _by_flight_figure(v, names, changes), "<h3>Changes</h3>",
               _table([[c["param"], c["flight"], c["before"], c["before_se"], c["after"], c["after_se"], c["z"]]

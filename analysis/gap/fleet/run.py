@@ -26,14 +26,14 @@ from tqdm import tqdm
 
 from ..errors import LogNotFoundError
 from . import flight as F
-from .changes import by_flights, change_points, flight_fits
+from .changes import by_flights, change_points, fleet_fits
 from .cluster import Flights, InProcess, OnDask
 from .options import FleetOptions
 from .pooled import PooledContext
 from .pooledmap import fleet_where, pooled_map
 from .record import fleet_json, flight_entry, vehicle_json
 from .store import FleetStore, fleet_digest
-from .vehicle import diagnose_vehicle
+from .vehicle import PER_FLIGHT, diagnose_vehicle
 
 __all__ = ["LOG_SUFFIXES", "FleetResult", "collect", "run_fleet"]
 
@@ -166,10 +166,16 @@ def _pooled(runner, jobs, outcomes, options: FleetOptions, progress: bool) -> tu
                              max_windows=options.max_windows)
         t2 = time.perf_counter()
         bar.update(1)
-        joint = v.attribution.joint
-        fits = flight_fits(joint, ctx) if joint is not None else {}
-        by_k = by_flights(joint, ctx) if joint is not None else []
-        changes = change_points(fits)
+        att = v.attribution
+        named = list(att.causes) + [c for o in outcomes for c in o["diagnosis"]["causes"]]
+        fits = fleet_fits(att, ctx, [e for e in dict.fromkeys(named) if e not in PER_FLIGHT])
+        by_k = by_flights(att.joint, ctx) if att.joint is not None else []
+        changes = change_points(fits["params"], fits["effect"])
+        if changes:
+            c = changes[0]
+            att.notes.append(f"{c['param']} ({c['effect']}) changes from flight {c['flight']} on ({c['before']:.4g} -> "
+                             f"{c['after']:.4g}, {c['z']:.1f} standard errors): the flights before and after are not "
+                             f"one vehicle; diagnose them apart")
         bar.update(1)
         timings = {"evidence": t1 - t0, "causes": t2 - t1, "changes": time.perf_counter() - t2}
         return vehicle_json(v, fits, by_k, timings), changes, timings
