@@ -357,7 +357,7 @@ def _masses(ctx: FitContext) -> dict:
 
 
 def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shrinks: dict,
-            increments: dict, start: list | None) -> list:
+            increments: dict, start: list | None, dictionary: bool = True) -> list:
     """The forward selection (module docstring); returns the stages (joint fits) named."""
     stages = list(start or [])
     left_out: set = set()
@@ -385,7 +385,7 @@ def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shr
         passing.sort(key=lambda p: -p[0])
         named = False
         for share, name, r in passing[:SHRINK_TRIALS]:
-            beaten = dictionary_beats(share, remainders.fits(joint), DICTIONARY_MARGIN)
+            beaten = dictionary_beats(share, remainders.fits(joint), DICTIONARY_MARGIN) if dictionary else None
             if beaten is not None:
                 notes.append(f"{name} is not named: a dependence outside the library explains more of the same "
                              f"remainder ({beaten.entry.dependence}, {beaten.describe()}: {beaten.share:.0%} of the "
@@ -446,7 +446,7 @@ def _importance(ctx: FitContext, joint: CandidateResult, singles: list, stages: 
 
 
 def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list | None = None,
-              start: list | None = None) -> Attribution:
+              start: list | None = None, library: dict | None = None, dictionary: bool = True) -> Attribution:
     """Fit every candidate, select and name the causes, and give the verdict (module
     docstring); where the gap lies is the residual map of the evidence (``ctx.evidence.where``).
 
@@ -462,21 +462,28 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
     start : list of CandidateResult, optional
         Stages named before (a switching law found at the surface): the selection goes on from
         them.
+    library : dict, optional
+        Effect name -> :class:`~.library.Candidate`: the candidates to fit alone (default
+        :data:`~.library.LIBRARY`). A fleet leaves out what stays per flight (``command_delay``).
+    dictionary : bool
+        Judge each cause against the dictionary of dependences (gate 6) and fit the remainder
+        to it; a context without the smoothed states (a fleet's pooled one) cannot.
     """
     where = ctx.evidence.where
     if singles is None:
-        singles = [fit_candidate(ctx, cand) for cand in LIBRARY.values()]
+        singles = [fit_candidate(ctx, cand) for cand in (LIBRARY if library is None else library).values()]
     singles = sorted(singles, key=lambda r: -r.held_out_explained)
     ceil = ceiling(ctx) if with_ceiling and where.significant else None
     if not where.significant:
         return Attribution(singles, [], None, "no_gap", ceil, evidence=ctx.evidence, shrink=resim.gap(None))
     tests, notes, shrinks, increments = [], [], {}, {}
-    stages = _select(ctx, singles, resim, tests, notes, shrinks, increments, start)
+    stages = _select(ctx, singles, resim, tests, notes, shrinks, increments, start, dictionary)
     remainders = _Remainders(ctx)
     if not stages:
         att = Attribution(singles, [], None, "unexplained", ceil, None, tests, notes=notes, shrinks=shrinks,
                           evidence=ctx.evidence, shrink=resim.gap(None))
-        att.remainder_fits = remainders.fits(None, outside_only=False)
+        if dictionary:
+            att.remainder_fits = remainders.fits(None, outside_only=False)
         return att
     joint = stages[-1]
     importance = _importance(ctx, joint, singles, stages)
@@ -495,6 +502,6 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
                      f"(explained needs {EXPLAINED_SHARE:.0%})")
     att = Attribution(singles, causes, joint, verdict, ceil, remainder, tests, importance, notes, stages, shrinks,
                       increments, evidence=ctx.evidence, shrink=resim.gap(joint))
-    if joint.held_out_explained < 1.0 - NEXT_SHARE:
+    if dictionary and joint.held_out_explained < 1.0 - NEXT_SHARE:
         att.remainder_fits = remainders.fits(joint, outside_only=False)
     return att
