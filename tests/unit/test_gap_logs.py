@@ -128,6 +128,17 @@ def test_angles_out_of_range_look_like_degrees(tmp_path):
         read_log(_write(tmp_path, frame))
 
 
+def test_a_roll_just_past_pi_from_noise_is_not_degrees(tmp_path):
+    # an estimator's noise added after the wrap leaves phi 1.3 mrad past -pi (a foreign log
+    # refused for it before ANGLE_SLACK); degrees are far outside
+    from analysis.gap.log.validate import ANGLE_SLACK
+
+    frame = _log()
+    frame.loc[frame.index[len(frame) // 2], "phi"] = -math.pi - 0.0013
+    assert len(read_log(_write(tmp_path, frame)).t) == len(frame)
+    assert 0.0013 < ANGLE_SLACK <= 0.02
+
+
 def test_yaw_in_degrees_caught_by_the_kinematics(tmp_path):
     frame = _log()
     frame["psi"] = np.degrees(frame["psi"])  # within +-180: no range to check, 57 x too fast

@@ -121,13 +121,20 @@ def validate(log: FlightLog, checks: Checks | None = None) -> None:
         _check_medium_column(log, src)
 
 
+#: How far (rad) an angle may lie outside its range before it is taken for degrees: an
+#: estimator's noise added after the angle was wrapped (a roll through +-pi, a pitch at +-pi/2)
+#: leaves it a little outside; a log in degrees, with any motion, far outside (the kinematics
+#: check below catches small angles in degrees).
+ANGLE_SLACK = 0.02
+
+
 def _check_degrees(log: FlightLog, src: str) -> None:
     """Range checks of the angles and the tilt, then the Euler kinematics (6) against the rates."""
     y = log.y
     limits = {"phi": math.pi, "theta": math.pi / 2}
     for name, lim in limits.items():
         a = y[:, STATE_COLUMNS.index(name)]
-        bad = np.abs(a) > lim + 1e-6
+        bad = np.abs(a) > lim + ANGLE_SLACK
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise DegreesError(
