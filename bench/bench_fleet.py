@@ -11,7 +11,7 @@ standard mission at 100 Hz, one vehicle, each flight its own dither and noise), 
   ``serial / (2 fleet)``, target 0.8. The fleet also fits the flights together and refits each
   flight's causes, which the single diagnoses do not: the ratio counts that as overhead.
 
-Both after a warm-up run that fills the compiled-function cache.
+Both after a warm-up diagnosis of one flight that fills the compiled-function cache.
 """
 
 from __future__ import annotations
@@ -69,7 +69,10 @@ def run() -> list[dict]:
     work = Path("out") / "bench_cache" / "fleet_work"
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
-    _child(_SERIAL, logs, work)  # warm-up: the compiled-function cache
+    warm = work / "warm"
+    warm.mkdir()
+    shutil.copy(logs / "01.csv", warm / "01.csv")
+    _child(_SERIAL, warm, work)  # warm-up: one flight fills the compiled-function cache
     serial = _child(_SERIAL, logs, work)
     if any(c != 0 for c in serial["codes"]):
         raise RuntimeError(f"alioth diagnose failed on the fleet's logs: {serial['codes']}")
