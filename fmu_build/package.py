@@ -208,14 +208,24 @@ def build_fmu(path: str | Path = "build/MirsAlioth.fmu", spec: ModelSpec | None 
     t0 = time.perf_counter()
     spec = spec or default_spec()
     path = Path(path)
+    return assemble(path, spec.identifier, lambda sources: write_sources(spec, sources, fmi_version),
+                    units(fmi_version), fmi_version, targets, notes, documentation, extra_cflags, t0)
+
+
+def assemble(path: Path, identifier: str, write, c_units: Sequence[str], fmi_version: int, targets: tuple,
+             notes: tuple, documentation, extra_cflags: Sequence[str], t0: float) -> BuildReport:
+    """Write an FMU's sources (``write(sources_dir) -> guid``), compile its C units for the
+    ``targets`` (:func:`_targets`, with its ``notes``), add the documentation and zip the archive
+    to ``path``; the steps shared by the plant's FMU and the sampled models'
+    (:mod:`.sampled_package`). ``t0``: when the build began, for the report's timings."""
     with tempfile.TemporaryDirectory(prefix="fmu-build-") as tmp:
         root = Path(tmp)
         sources = root / "sources"
         sources.mkdir()
-        guid = write_sources(spec, sources, fmi_version)
+        guid = write(sources)
         t1 = time.perf_counter()
-        jobs = [(p, p.library(root, spec.identifier, fmi_version)) for p in targets]
-        per_platform = compile_libraries(jobs, sources, units(fmi_version), extra_cflags)
+        jobs = [(p, p.library(root, identifier, fmi_version)) for p in targets]
+        per_platform = compile_libraries(jobs, sources, c_units, extra_cflags)
         t2 = time.perf_counter()
         if documentation is not None and Path(documentation).is_file():
             (root / "documentation").mkdir()

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import dataclasses
 import shutil
-import tempfile
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -26,8 +25,7 @@ from model.variables import Variable
 from model.variables3 import fmi3_variables
 
 from . import describe, describe3
-from .package import C_DIR, COMMON_UNITS, BuildReport, _check_version, _headers, _targets, _zip
-from .platforms import compile_libraries
+from .package import C_DIR, COMMON_UNITS, BuildReport, _check_version, _headers, _targets, assemble
 from .sampled import SampledSpec, generate, table_header, vars_header
 
 __all__ = ["SAMPLED_UNITS", "units", "model_description", "write_sources", "build_sampled_fmu"]
@@ -181,20 +179,5 @@ def build_sampled_fmu(path: str | Path, spec: SampledSpec, fmi_version: int = 2,
     fmi_version = _check_version(fmi_version)
     targets, notes = _targets(platforms)
     t0 = time.perf_counter()
-    path = Path(path)
-    with tempfile.TemporaryDirectory(prefix="fmu-build-") as tmp:
-        root = Path(tmp)
-        sources = root / "sources"
-        sources.mkdir()
-        guid = write_sources(spec.validate(), sources, fmi_version)
-        t1 = time.perf_counter()
-        jobs = [(p, p.library(root, spec.identifier, fmi_version)) for p in targets]
-        per_platform = compile_libraries(jobs, sources, units(fmi_version), extra_cflags)
-        t2 = time.perf_counter()
-        if documentation is not None and Path(documentation).is_file():
-            (root / "documentation").mkdir()
-            shutil.copyfile(documentation, root / "documentation" / Path(documentation).name)
-        _zip(root, path)
-    t3 = time.perf_counter()
-    return BuildReport(path, guid, t3 - t0, t1 - t0, t2 - t1, per_platform, tuple(p.name for p in targets), notes,
-                       fmi_version)
+    return assemble(Path(path), spec.identifier, lambda sources: write_sources(spec.validate(), sources, fmi_version),
+                    units(fmi_version), fmi_version, targets, notes, documentation, extra_cflags, t0)

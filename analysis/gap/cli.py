@@ -41,12 +41,7 @@ def register(sub, name: str) -> None:
         p.add_argument("log", metavar="LOG", help="flight log: CSV (CONTRACTS columns) or PX4 ULog")
         p.add_argument("--json", default="-", metavar="OUT", help="write the JSON here (default: stdout)")
         p.add_argument("--report", metavar="OUT.html", help="also write a self-contained HTML report")
-        p.add_argument("--max-gap", type=float, default=0.1, metavar="S",
-                       help="longest allowed gap between samples (s, default 0.1)")
-        p.add_argument("--min-duration", type=float, default=20.0, metavar="S",
-                       help="shortest log diagnosed (s, default 20)")
-        _add_ulog_options(p)
-        _add_surface_option(p)
+        _add_log_options(p)
         p.add_argument("--fmu-out", metavar="PATH",
                        help="also write the calibrated FMU: the model with the accepted causes' fitted parameters "
                             "as its defaults, the log's name, hash and the date in modelDescription.xml")
@@ -104,12 +99,7 @@ def _register_fleet(sub) -> None:
     p.add_argument("--store", metavar="DIR",
                    help="where the flights' results are kept, to resume (default: OUT without its suffix, .parts)")
     p.add_argument("--restart", action="store_true", help="forget the results kept in --store")
-    p.add_argument("--max-gap", type=float, default=0.1, metavar="S",
-                   help="longest allowed gap between samples (s, default 0.1)")
-    p.add_argument("--min-duration", type=float, default=20.0, metavar="S",
-                   help="shortest log diagnosed (s, default 20)")
-    _add_ulog_options(p)
-    _add_surface_option(p)
+    _add_log_options(p)
     p.add_argument("--no-ceiling", action="store_true", help="skip the black-box ceiling (faster)")
     p.add_argument("--noise", choices=("data", "log"), default="data",
                    help="the noise floor's standard deviations: from the data (default) or the log's sigma_* columns")
@@ -191,6 +181,16 @@ def _surface_z(text: str):
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number (m) or 'auto' but got {text!r}") from None
+
+
+def _add_log_options(p) -> None:
+    """The options of reading a log, shared by ``diagnose`` and ``fleet``."""
+    p.add_argument("--max-gap", type=float, default=0.1, metavar="S",
+                   help="longest allowed gap between samples (s, default 0.1)")
+    p.add_argument("--min-duration", type=float, default=20.0, metavar="S",
+                   help="shortest log diagnosed (s, default 20)")
+    _add_ulog_options(p)
+    _add_surface_option(p)
 
 
 def _add_surface_option(p) -> None:

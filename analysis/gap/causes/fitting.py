@@ -31,7 +31,7 @@ from model.parameters import NAMES, Parameters
 from ..evidence.evidence import Evidence
 from .library import Candidate, Point, support_mask
 
-__all__ = ["FitContext", "CandidateResult", "fit_candidate", "Table"]
+__all__ = ["FitContext", "CandidateResult", "fit_candidate", "Table", "correlated_variance"]
 
 
 @dataclass
@@ -170,24 +170,30 @@ class FitContext:
         """Variance under pure noise of ``sum rho0 . d`` for a fixed change ``d`` (rows x 6)
         of segment ``seg``'s normalised residual: ``d' C d`` with the noise's correlation
         (:attr:`analysis.gap.evidence.residuals.Residuals.corr`, the segment's medium)."""
-        corr = self.res.corr[self.medium[seg]]
-        L = corr.shape[1] // 2  # the centre of the correlation (lags -L..L)
-        total = 0.0
-        for j in range(6):
-            dj = d[:, j]
-            if not np.any(dj):
-                continue
-            ac = np.correlate(dj, dj, "full")
-            mid = len(dj) - 1
-            m = min(L, mid)
-            total += float(np.dot(corr[j, L - m:L + m + 1], ac[mid - m:mid + m + 1]))
-        return max(total, 0.0)
+        return correlated_variance(self.res.corr[self.medium[seg]], d)
 
     def rho(self, P: Parameters, segments, support=("all",)) -> list[np.ndarray]:
         """Normalised residuals of plant ``P`` on the given segments (``support``: where its
         terms act, :meth:`change`)."""
         d, _ = self.change(P, support=support)
         return [self.rho0[s] - d[self.idx[s]] * self.invf[s] for s in segments]
+
+
+def correlated_variance(corr: np.ndarray, d: np.ndarray) -> float:
+    """``d' C d`` for a change ``d`` (rows x 6) and a noise whose correlation by DOF is ``corr``
+    (6 x (2 L + 1), lags -L..L, :attr:`analysis.gap.evidence.residuals.Residuals.corr`): the
+    variance under pure noise of ``sum rho0 . d``."""
+    L = corr.shape[1] // 2  # the centre of the correlation (lags -L..L)
+    total = 0.0
+    for j in range(6):
+        dj = d[:, j]
+        if not np.any(dj):
+            continue
+        ac = np.correlate(dj, dj, "full")
+        mid = len(dj) - 1
+        m = min(L, mid)
+        total += float(np.dot(corr[j, L - m:L + m + 1], ac[mid - m:mid + m + 1]))
+    return max(total, 0.0)
 
 
 def _solve(table: Table, segs: np.ndarray, cand: Candidate) -> np.ndarray:

@@ -17,7 +17,18 @@ from .library import implausible, plausible_ranges
 from .lookalikes import lookalikes
 from .remainder import periodic_remainder
 
-__all__ = ["judge"]
+__all__ = ["judge", "flag_implausible"]
+
+
+def flag_implausible(att: Attribution, prep) -> list:
+    """The causes' fitted values at or beyond the edge of their plausible ranges
+    (:func:`~.library.plausible_ranges` of ``prep``), said in ``att.notes``."""
+    flags = implausible(att.joint.params, plausible_ranges(prep)) if att.joint is not None else []
+    if flags:
+        att.notes.append("fitted at or beyond the edge of a plausible range: " + "; ".join(
+            f"{f['name']} = {f['value']:.4g} (plausible {f['range'][0]:.4g}..{f['range'][1]:.4g}: {f['why']})"
+            for f in flags))
+    return flags
 
 
 def judge(att: Attribution, ev: Evidence) -> tuple[list, list]:
@@ -26,11 +37,7 @@ def judge(att: Attribution, ev: Evidence) -> tuple[list, list]:
     their plausible ranges, a periodic remainder, a held-out simulation gap that shrinks too
     little; and the look-alikes of the causes and the switching band, reported. Returns the
     implausible values and the look-alikes."""
-    flags = implausible(att.joint.params, plausible_ranges(ev.prep)) if att.joint is not None else []
-    if flags:
-        att.notes.append("fitted at or beyond the edge of a plausible range: " + "; ".join(
-            f"{f['name']} = {f['value']:.4g} (plausible {f['range'][0]:.4g}..{f['range'][1]:.4g}: {f['why']})"
-            for f in flags))
+    flags = flag_implausible(att, ev.prep)
     periodic = []
     if att.joint is not None:
         z_after = ev.res.z_used - ev.change(att.joint.params)

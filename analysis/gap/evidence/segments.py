@@ -20,11 +20,42 @@ import numpy as np
 
 from .prepare import Prepared
 
-__all__ = ["Segments", "make_segments"]
+__all__ = ["FoldQueries", "Segments", "make_segments"]
+
+
+class FoldQueries:
+    """The queries on segments' ``start`` and ``fold`` arrays (fold -1: the extrapolation
+    hold-out, -2: not used) that every set of segments answers alike: one flight's
+    (:class:`Segments`) or a fleet's (:class:`~analysis.gap.fleet.pooled.PooledSegments`)."""
+
+    start: np.ndarray
+    fold: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.start)
+
+    @property
+    def used(self) -> np.ndarray:
+        """Segments taking part in fits or scores."""
+        return self.fold >= -1
+
+    @property
+    def extrapolation(self) -> np.ndarray:
+        """Indices of the extrapolation hold-out segments."""
+        return np.flatnonzero(self.fold == -1)
+
+    def training(self, fold: int | None = None) -> np.ndarray:
+        """Segments trained on: all cross-validation segments, or all but fold ``fold``."""
+        cv = self.fold >= 0
+        return np.flatnonzero(cv if fold is None else cv & (self.fold != fold))
+
+    def of_fold(self, fold: int) -> np.ndarray:
+        """The cross-validation segments of fold ``fold``."""
+        return np.flatnonzero(self.fold == fold)
 
 
 @dataclass
-class Segments:
+class Segments(FoldQueries):
     """Segments as ranges of interval indices.
 
     Attributes
@@ -52,27 +83,6 @@ class Segments:
     speed: np.ndarray
     n_folds: int
     purity: np.ndarray | None = None
-
-    def __len__(self) -> int:
-        return len(self.start)
-
-    @property
-    def used(self) -> np.ndarray:
-        """Segments taking part in fits or scores."""
-        return self.fold >= -1
-
-    @property
-    def extrapolation(self) -> np.ndarray:
-        """Indices of the extrapolation hold-out segments."""
-        return np.flatnonzero(self.fold == -1)
-
-    def training(self, fold: int | None = None) -> np.ndarray:
-        """Segments trained on: all cross-validation segments, or all but fold ``fold``."""
-        cv = self.fold >= 0
-        return np.flatnonzero(cv if fold is None else cv & (self.fold != fold))
-
-    def of_fold(self, fold: int) -> np.ndarray:
-        return np.flatnonzero(self.fold == fold)
 
     def rows(self, seg: int, guarded: bool = True) -> np.ndarray:
         """Interval indices of a segment (without the guards by default)."""

@@ -31,7 +31,7 @@ from .noise import runs
 from .prepare import Prepared
 from .residuals import DOFS, Residuals
 
-__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "bin_key", "run_spectrum",
+__all__ = ["ZONES", "BETA_EDGES", "SPEED_EDGES", "Z_CELL", "WhereMap", "where_map", "where_shares", "bin_key", "run_spectrum",
            "significance"]
 
 ZONES = ("air", "transition", "water")
@@ -114,6 +114,20 @@ def bin_key(prep: Prepared, rows: np.ndarray) -> np.ndarray:
     return (prep.zone[rows] * 4 + bb) * 4 + sb
 
 
+def where_shares(energy: np.ndarray) -> list:
+    """CONTRACTS' ``where``: ``{"dof", "medium", "share"}`` of each DOF x zone with a positive
+    excess ``energy`` (6 x 3), as a share of their sum, largest first."""
+    total = float(np.maximum(energy, 0.0).sum())
+    where = []
+    if total > 0:
+        for d, dof in enumerate(DOFS):
+            for zn in range(3):
+                if energy[d, zn] > 0:
+                    where.append({"dof": dof, "medium": ZONES[zn], "share": float(energy[d, zn] / total)})
+        where.sort(key=lambda e: -e["share"])
+    return where
+
+
 def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) -> WhereMap:
     """The residual map of the usable intervals (or of ``rows``)."""
     rows = np.flatnonzero(res.usable) if rows is None else rows[res.usable[rows]]
@@ -138,13 +152,7 @@ def where_map(prep: Prepared, res: Residuals, rows: np.ndarray | None = None) ->
                 sig[k] = True
         mask[rows, d] = sig[key]
     total = float(energy.sum())
-    where = []
-    if total > 0:
-        for d, dof in enumerate(DOFS):
-            for zn in range(3):
-                if energy[d, zn] > 0:
-                    where.append({"dof": dof, "medium": ZONES[zn], "share": float(energy[d, zn] / total)})
-        where.sort(key=lambda e: -e["share"])
+    where = where_shares(energy)
     wm = WhereMap(cells, where, energy, total, float(max_z), kappa, mask=mask,
                   bins=bin_key(prep, np.arange(prep.n - 1)))
     wm.spectra = _spectra(prep, res, wm)

@@ -31,7 +31,8 @@ import numpy as np
 
 from model.parameters import Parameters
 
-from ..causes.fitting import Table
+from ..causes.fitting import Table, correlated_variance
+from ..evidence.segments import FoldQueries
 
 __all__ = ["FlightData", "PooledSegments", "PooledPrep", "PooledRes", "PooledEvidence", "PooledWhere",
            "PooledContext", "flight_params"]
@@ -104,8 +105,9 @@ def flight_params(P: Parameters, flight: FlightData) -> Parameters:
     return P if P["delay_s"] == flight.delay_s else P.replace(delay_s=flight.delay_s)
 
 
-class PooledSegments:
-    """The segments of every flight as one set, the folds being the flights.
+class PooledSegments(FoldQueries):
+    """The segments of every flight as one set, the folds being the flights (fold ``i``: flight
+    ``i``'s cross-validation segments; the queries of :class:`~analysis.gap.evidence.segments.FoldQueries`).
 
     Parameters
     ----------
@@ -125,28 +127,6 @@ class PooledSegments:
         own = self.own_fold
         self.fold = np.where(own >= 0, self.flight, own)
         self.n_folds = len(flights)
-
-    def __len__(self) -> int:
-        return len(self.start)
-
-    @property
-    def used(self) -> np.ndarray:
-        """Segments taking part in fits or scores."""
-        return self.fold >= -1
-
-    @property
-    def extrapolation(self) -> np.ndarray:
-        """The flights' extrapolation hold-out segments."""
-        return np.flatnonzero(self.fold == -1)
-
-    def training(self, fold: int | None = None) -> np.ndarray:
-        """Cross-validation segments of every flight, or of every flight but ``fold``."""
-        cv = self.fold >= 0
-        return np.flatnonzero(cv if fold is None else cv & (self.fold != fold))
-
-    def of_fold(self, fold: int) -> np.ndarray:
-        """Flight ``fold``'s cross-validation segments."""
-        return np.flatnonzero(self.fold == fold)
 
     def of_flights(self, flights) -> np.ndarray:
         """Cross-validation segments of the flights given (indices)."""
@@ -283,15 +263,4 @@ class PooledContext:
         """Variance under pure noise of ``sum rho0 . d`` for a change ``d`` of segment ``seg``:
         ``d' C d`` with its flight's noise correlation in the segment's medium (as
         :meth:`~analysis.gap.causes.fitting.FitContext.null_variance`)."""
-        corr = self.flights[int(self.seg.flight[seg])].corr[self.medium[seg]]
-        L = corr.shape[1] // 2
-        total = 0.0
-        for j in range(6):
-            dj = d[:, j]
-            if not np.any(dj):
-                continue
-            ac = np.correlate(dj, dj, "full")
-            mid = len(dj) - 1
-            m = min(L, mid)
-            total += float(np.dot(corr[j, L - m:L + m + 1], ac[mid - m:mid + m + 1]))
-        return max(total, 0.0)
+        return correlated_variance(self.flights[int(self.seg.flight[seg])].corr[self.medium[seg]], d)

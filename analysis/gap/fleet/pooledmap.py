@@ -23,8 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import chi2, norm
 
-from ..evidence.residuals import DOFS
-from ..evidence.where import Z_CELL, ZONES
+from ..evidence.where import Z_CELL, where_shares
 from .pooled import PooledWhere
 
 __all__ = ["BinStats", "bin_stats", "pooled_map", "flight_mask", "flight_energy"]
@@ -106,13 +105,4 @@ def fleet_where(energies: list, max_z: float, any_flight: bool) -> PooledWhere:
     """The fleet's ``where`` (CONTRACTS: ``dof, medium, share``, largest first) from the flights'
     excess in their counted intervals; significant if a bin is, pooled or in a flight."""
     energy = np.sum(energies, axis=0)
-    pos = np.maximum(energy, 0.0)
-    total = float(pos.sum())
-    where = []
-    if total > 0:
-        for d, dof in enumerate(DOFS):
-            for zn in range(3):
-                if pos[d, zn] > 0:
-                    where.append({"dof": dof, "medium": ZONES[zn], "share": float(pos[d, zn] / total)})
-        where.sort(key=lambda e: -e["share"])
-    return PooledWhere(where, bool(max_z > Z_CELL or any_flight), float(max_z), energy)
+    return PooledWhere(where_shares(energy), bool(max_z > Z_CELL or any_flight), float(max_z), energy)

@@ -58,22 +58,25 @@ class FleetStore:
             for stale in (self.root / sub).glob(".*.tmp"):
                 stale.unlink()
 
-    def flight(self, key: str) -> dict | None:
-        """The stored outcome of flight ``key``, or None."""
-        path = self.root / "flights" / f"{key}.json"
+    def _get(self, sub: str, key: str) -> dict | None:
+        path = self.root / sub / f"{key}.json"
         return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
 
-    def put_flight(self, key: str, obj: dict) -> Path:
-        path = self.root / "flights" / f"{key}.json"
+    def _put(self, sub: str, key: str, obj: dict) -> Path:
+        path = self.root / sub / f"{key}.json"
         _write_atomic(path, obj)
         return path
+
+    def flight(self, key: str) -> dict | None:
+        """The stored outcome of flight ``key``, or None."""
+        return self._get("flights", key)
+
+    def put_flight(self, key: str, obj: dict) -> Path:
+        return self._put("flights", key, obj)
 
     def fleet(self, digest: str) -> dict | None:
         """The stored diagnosis of the fleet ``digest``, or None."""
-        path = self.root / "fleet" / f"{digest}.json"
-        return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
+        return self._get("fleet", digest)
 
     def put_fleet(self, digest: str, obj: dict) -> Path:
-        path = self.root / "fleet" / f"{digest}.json"
-        _write_atomic(path, obj)
-        return path
+        return self._put("fleet", digest, obj)

@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..causes.attribution import EXPLAINED_SHRINK, Attribution, attribute
-from ..causes.library import LIBRARY, implausible, plausible_ranges
+from ..causes.judgement import flag_implausible
+from ..causes.library import LIBRARY
 from ..causes.shrink import ShrinkResult
 from .pooled import PooledContext
 
@@ -123,11 +124,7 @@ class PooledResimulator:
 def _judge(att: Attribution, ctx: PooledContext) -> tuple[list, list]:
     """Implausible values, periodic remainders in any flight, a shrink below
     :data:`EXPLAINED_SHRINK`: each said in the notes and keeping the verdict from ``explained``."""
-    flags = implausible(att.joint.params, plausible_ranges(ctx.prep)) if att.joint is not None else []
-    if flags:
-        att.notes.append("fitted at or beyond the edge of a plausible range: " + "; ".join(
-            f"{f['name']} = {f['value']:.4g} (plausible {f['range'][0]:.4g}..{f['range'][1]:.4g}: {f['why']})"
-            for f in flags))
+    flags = flag_implausible(att, ctx.prep)
     periodic = []
     if att.joint is not None:
         found = ctx.service.each("remainder", [(dict(att.joint.params),)] * len(ctx.flights))
