@@ -27,9 +27,9 @@ the objects of the stages before it):
    causes before it, held out, and named only if re-simulating the held-out windows where it
    acts brings the simulation closer (:func:`~analysis.gap.causes.attribution.attribute`,
    :class:`~analysis.gap.causes.naming.Resimulator`); where the flight fits another switching
-   law than the model's at the surface, that law is judged first as the cause
-   ``surface_switching``, on the evidence with the surface band in, and the other causes after
-   it, with it (:func:`_with_its_law`); what the gap the causes leave depends on
+   law than the model's at the surface, the causes are selected on the evidence with the surface
+   band in and re-simulated across the surface, that law one candidate among them,
+   ``surface_switching`` (:func:`_with_its_law`); what the gap the causes leave depends on
    (:mod:`~analysis.gap.causes.dictionary`); what keeps the verdict from ``explained``
    (values outside their plausible ranges, a periodic remainder) and the look-alikes
    (:func:`~analysis.gap.causes.judgement.judge`); the lags fitted to measured actuator signals
@@ -53,7 +53,7 @@ import numpy as np
 
 from model.parameters import Parameters
 
-from .causes.attribution import CAUSE_SHRINK, Attribution, Test, attribute
+from .causes.attribution import Attribution, Test, attribute
 from .causes.fitting import FitContext, fit_candidate
 from .causes.judgement import judge
 from .causes.library import LIBRARY, Candidate
@@ -238,16 +238,22 @@ def _evidence(prep, switching, engine: Engine, st: Settings) -> Evidence:
 
 def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution | None:
     """Where the flight fits another switching law than the model's at the surface
-    (``switching.trusted`` false): that law judged as the cause ``surface_switching``, and, if
-    it is named, the other causes selected after it, every later fit and re-simulation with it.
+    (``switching.trusted`` false): the causes selected on the evidence with the surface band in,
+    every re-simulation across the surface, that law one candidate among the others
+    (``surface_switching``).
 
     The law is chosen among the switching check's plausible laws on the chunks of the surface
     band (:func:`~analysis.gap.evidence.switching.check_switching`), fold by fold on the training
-    folds' chunks; it must beat the model's own law on the held-out chunks by
-    ``TRUST_PER_ROOT sqrt(n)`` in chi-square, and, in the model, shrink the held-out simulation
-    gap where it acts (windows that cross the surface) by ``CAUSE_SHRINK``. None if it is not
-    named: the band then stays out (and the band's evidence is returned beside, where it holds a
-    gap: ``(None, evidence)``)."""
+    folds' chunks, or by the library's search on the band's evidence, whichever shrinks the
+    held-out simulation across the surface more. Its own held-out test (tests 1-4 of the others)
+    is on the crossings: it must beat the model's own law on the held-out chunks by
+    ``TRUST_PER_ROOT sqrt(n)`` in chi-square. It is then ranked by its held-out share with the
+    other single fits and named, like them, only if no dependence outside the library explains
+    more and its re-simulation shrinks the gap where it acts by ``CAUSE_SHRINK``
+    (:func:`~analysis.gap.causes.attribution.attribute`): a surface effect of another kind that
+    the law only mimics wins where it explains more. ``(None, evidence)`` if the law does not
+    beat the model's on the chunks or nothing is named: the band then stays out (its evidence
+    returned beside, where it holds a gap); ``(None, None)`` where it holds none."""
     evidence = _evidence(prep.trusting_band(), switching, engine, st)
     if not evidence.where.significant or switching.chunk_rows is None:
         return None, None
@@ -287,22 +293,30 @@ def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution 
     fitted = fit_candidate(ctx, LIBRARY["surface_switching"])
     shrunk, law = max(((resim.increment(c, None), c) for c in (grid, fitted)), key=lambda p: p[0])
     evidence.meta["switching_law"] = {"law": best, "shrink": shrunk}
-    if shrunk < CAUSE_SHRINK:
-        return None, evidence
     if law is fitted:
         best = ", ".join(f"{k} = {v * 1e3:.1f} mm" for k, v in fitted.params.items()
                          if k in fitted.candidate.refined(fitted.params))
-    att = attribute(ctx, resim, with_ceiling=st.ceiling, start=[law])
-    att.tests.insert(0, Test("surface_switching", law.held_out_explained, gain / math.sqrt(12.0 * max(n_held, 1)),
-                             0.0, None, True, f"the law '{best}' beats the model's on the held-out chunks of the "
-                             f"surface band by {gain:.0f} in chi-square (margin {margin:.0f}, {n_held} chunks)"))
-    att.shrinks.setdefault("surface_switching", shrunk)
-    att.increments.setdefault("surface_switching", law.held_out_explained)
-    how = ("the library's search on the band's training segments" if law is fitted
-           else "the plausible law that fits the other folds' crossings best")
-    att.notes.append(f"at the surface the flight follows another switching law than the model's: {best} "
-                     f"(surface_switching: {how}, checked on each fold's crossings and re-simulated across the "
-                     f"surface)")
+    # the law is one candidate among the others: its own held-out test is on the crossings, and
+    # it is ranked by its held-out share and named through the same gates; a surface effect of
+    # another kind (a ventilating propeller, a lagging tilt) that the law only mimics wins where
+    # it explains more, every cause re-simulated across the surface
+    law_test = Test("surface_switching", law.held_out_explained, gain / math.sqrt(12.0 * max(n_held, 1)),
+                    0.0, None, True, f"the law '{best}' beats the model's on the held-out chunks of the "
+                    f"surface band by {gain:.0f} in chi-square (margin {margin:.0f}, {n_held} chunks)")
+    singles = [law] + [fit_candidate(ctx, c) for n, c in LIBRARY.items() if n != "surface_switching"]
+    att = attribute(ctx, resim, with_ceiling=st.ceiling, singles=singles, given={"surface_switching": law_test})
+    if not att.causes:
+        return None, evidence
+    if "surface_switching" in att.causes:
+        how = ("the library's search on the band's training segments" if law is fitted
+               else "the plausible law that fits the other folds' crossings best")
+        att.notes.append(f"at the surface the flight follows another switching law than the model's: {best} "
+                         f"(surface_switching: {how}, checked on each fold's crossings and re-simulated across "
+                         f"the surface)")
+    else:
+        att.notes.append(f"at the surface the flight fits another switching law better than the model's ({best}), "
+                         f"but the causes named explain it better: every cause was judged on the surface band, "
+                         f"re-simulated across the surface")
     return att, evidence
 
 

@@ -33,8 +33,10 @@ after round (at most :data:`MAX_CAUSES` causes):
      (:meth:`~.naming.Resimulator.increment`): a term that fits the residual accelerations but
      does not bring the simulation closer is listed, never named;
 
-  one that fails 6 or 7 is listed with the reason and left out of the later rounds; the next
-  passing one is judged on its own increment. Where no single candidate passes the first round,
+  one that fails 6 or 7 is listed with the reason; the next passing one is judged on its own
+  increment. Once a cause is named, the others are all judged again on top of it, those that
+  failed 6 or 7 too: a cause rejected for a mismatch the new one removes (a surface effect
+  re-simulated with the model's switching law where the flight follows another) is not lost. Where no single candidate passes the first round,
   the pairs of the :data:`PAIR_POOL` best are fitted together (two effects can each hide the
   other).
 
@@ -282,17 +284,28 @@ def _effects(r: CandidateResult | None) -> tuple:
     return () if r is None else tuple(r.candidate.effects)
 
 
-def _trials(ctx: FitContext, singles: list, joint: CandidateResult | None, left_out: set) -> list:
+def _trials(ctx: FitContext, singles: list, joint: CandidateResult | None, always: tuple = ()) -> list:
     """``(name, fit)`` of the candidates to judge this round: the singles first; then each of the
-    :data:`MAX_TRIALS` best single fits not yet named nor left out that alone remove
-    :data:`SCREEN_SHARE`, refitted with the causes."""
+    :data:`MAX_TRIALS` best single fits not yet named that alone remove
+    :data:`SCREEN_SHARE`, refitted with the causes (and those of ``always``, whose own held-out
+    test is not on the residuals: the switching law)."""
     if joint is None:
-        return [(r.name, r) for r in singles if r.name not in left_out]
+        return [(r.name, r) for r in singles]
     named = set(_effects(joint))
-    names = [r.name for r in singles if r.name not in named and r.name not in left_out
-             and r.held_out_explained >= SCREEN_SHARE]
-    return [(n, fit_candidate(ctx, combine(joint.candidate, joint.point, joint.theta, LIBRARY[n])))
-            for n in names[:MAX_TRIALS]]
+    names = [r.name for r in singles if r.name not in named
+             and (r.held_out_explained >= SCREEN_SHARE or r.name in always)]
+    names = names[:MAX_TRIALS] + [n for n in names[MAX_TRIALS:] if n in always]
+    own = {r.name: r.candidate for r in singles if r.name in always}  # the law the crossings chose
+    return [(n, fit_candidate(ctx, combine(joint.candidate, joint.point, joint.theta, own.get(n, LIBRARY[n]))))
+            for n in names]
+
+
+def _given(t: Test, r: CandidateResult, base: CandidateResult | None) -> Test:
+    """A candidate's own held-out test ``t`` (made elsewhere), its share the increment of ``r``
+    over ``base`` on the held-out segments (the order of the passing ones)."""
+    gain_b = base.chi_ho if base is not None else r.chi0_ho
+    share = float((gain_b - r.chi_ho).sum() / r.excess_ho) if r.excess_ho > 0 else 0.0
+    return Test(t.name, share, t.z_gain, t.worst_fold_z, t.extrapolation, t.accepted, t.reason)
 
 
 def _need(name: str, first: bool) -> float:
@@ -357,18 +370,23 @@ def _masses(ctx: FitContext) -> dict:
 
 
 def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shrinks: dict,
-            increments: dict, start: list | None, dictionary: bool = True) -> list:
-    """The forward selection (module docstring); returns the stages (joint fits) named."""
+            increments: dict, start: list | None, dictionary: bool = True, given: dict | None = None) -> list:
+    """The forward selection (module docstring); returns the stages (joint fits) named.
+    ``given``: effect -> its own held-out test where that is not on the residuals (the switching
+    law, on the crossings), used in every round in place of tests 1-4; such an effect is tried
+    in every round until named."""
     stages = list(start or [])
-    left_out: set = set()
     ranges = plausible_ranges(ctx.prep)
     remainders = _Remainders(ctx)
     while len(_effects(stages[-1] if stages else None)) < MAX_CAUSES:
         joint = stages[-1] if stages else None
         passing = []
-        for name, r in _trials(ctx, singles, joint, left_out):
-            t = test(ctx, r, joint, _need(name, joint is None))
-            t.name = name
+        for name, r in _trials(ctx, singles, joint, tuple(given or ())):
+            if name in (given or {}):
+                t = _given(given[name], r, joint)
+            else:
+                t = test(ctx, r, joint, _need(name, joint is None))
+                t.name = name
             if t.accepted and joint is not None:
                 flags = implausible({n: v for n, v in r.params.items() if n in EFFECT_PARAMS[name]}, ranges)
                 if flags:  # a further term pushed out of physics is absorbing a misfit
@@ -390,7 +408,6 @@ def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shr
                 notes.append(f"{name} is not named: a dependence outside the library explains more of the same "
                              f"remainder ({beaten.entry.dependence}, {beaten.describe()}: {beaten.share:.0%} of the "
                              f"held-out excess, against {share:.0%})")
-                left_out.update(name.split("+"))
                 continue
             gain = resim.increment(r, joint)
             shrinks.update({n: gain for n in name.split("+")})
@@ -398,7 +415,6 @@ def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shr
                 notes.append(f"{name} fits the residual accelerations (held-out share {share:.0%}) but shrinks the "
                              f"held-out simulation gap where it acts by {gain:.0%} only (a cause needs "
                              f"{CAUSE_SHRINK:.0%}): listed, not named")
-                left_out.update(name.split("+"))
                 continue
             increments.update({n: share for n in name.split("+")})
             stages.append(r)
@@ -446,7 +462,8 @@ def _importance(ctx: FitContext, joint: CandidateResult, singles: list, stages: 
 
 
 def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list | None = None,
-              start: list | None = None, library: dict | None = None, dictionary: bool = True) -> Attribution:
+              start: list | None = None, library: dict | None = None, dictionary: bool = True,
+              given: dict | None = None) -> Attribution:
     """Fit every candidate, select and name the causes, and give the verdict (module
     docstring); where the gap lies is the residual map of the evidence (``ctx.evidence.where``).
 
@@ -468,6 +485,11 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
     dictionary : bool
         Judge each cause against the dictionary of dependences (gate 6) and fit the remainder
         to it; a context without the smoothed states (a fleet's pooled one) cannot.
+    given : dict, optional
+        Effect -> the :class:`Test` of its single fit where it has its own held-out test: the
+        switching law at the surface, judged on the crossings' held-out chunks (whose intervals
+        the residuals leave out). It then competes in the first round like every other single:
+        ordered by its held-out share, named only through gates 6 and 7.
     """
     where = ctx.evidence.where
     if singles is None:
@@ -477,7 +499,7 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
     if not where.significant:
         return Attribution(singles, [], None, "no_gap", ceil, evidence=ctx.evidence, shrink=resim.gap(None))
     tests, notes, shrinks, increments = [], [], {}, {}
-    stages = _select(ctx, singles, resim, tests, notes, shrinks, increments, start, dictionary)
+    stages = _select(ctx, singles, resim, tests, notes, shrinks, increments, start, dictionary, given)
     remainders = _Remainders(ctx)
     if not stages:
         att = Attribution(singles, [], None, "unexplained", ceil, None, tests, notes=notes, shrinks=shrinks,

@@ -448,7 +448,8 @@ def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candid
     search runs ``other``'s search with ``base``'s profiled values at ``base_point``, then
     polishes ``base``'s profiled values with ``other``'s best held, then ``other``'s: a term
     fitted alone may have absorbed part of the other effect (a torque limit mimicking quadratic
-    damping), and is freed to move back.
+    damping), and is freed to move back. ``other``'s fixed values (a switching law chosen on the
+    crossings) stay fixed.
     """
     linear = tuple(dict.fromkeys(base.linear + other.linear))
     bounds = {**base.bounds, **other.bounds}
@@ -472,6 +473,7 @@ def combine(base: Candidate, base_point: Point, base_linear: dict, other: Candid
 
     return Candidate(
         f"{base.name}+{other.name}", linear=linear, profiled=tuple(bp) + other.profiled, bounds=bounds,
+        fixed=other.fixed,
         ties=base.ties + other.ties, search=search, iterations=max(base.iterations, other.iterations),
         effects=base.effects + other.effects, start_values=tuple(base_linear.items()),
         typical={**base.typical, **other.typical},

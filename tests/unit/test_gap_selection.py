@@ -1,0 +1,145 @@
+"""The forward selection of the causes (analysis/gap/causes/attribution._select) on stand-ins:
+the fits, the acceptance tests and the re-simulation replaced by tables, so that the rules of
+the selection itself are what is checked: a candidate with its own held-out test (the switching
+law, judged on the crossings) competes in every round, and a candidate that the re-simulation
+rejected on one base is judged again once a cause is named.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from analysis.gap.causes import attribution as A
+
+
+@dataclass
+class _Cand:
+    effects: tuple
+    n_params: int = 1
+
+    @property
+    def name(self):
+        return "+".join(self.effects)
+
+
+@dataclass
+class _Fit:
+    candidate: _Cand
+    removed: float  # share of the held-out excess the fit removes (excess 1)
+
+    point: tuple = ()
+    theta: dict = None
+
+    @property
+    def name(self):
+        return self.candidate.name
+
+    @property
+    def params(self):
+        return {}
+
+    @property
+    def held_out_explained(self):
+        return self.removed
+
+    @property
+    def chi0_ho(self):
+        return np.array([1.0])
+
+    @property
+    def chi_ho(self):
+        return np.array([1.0 - self.removed])
+
+    @property
+    def excess_ho(self):
+        return 1.0
+
+
+class _Resim:
+    """``increment`` from a table ``(joint effects, base effects) -> shrink``."""
+
+    def __init__(self, table):
+        self.table, self.asked = table, []
+
+    def increment(self, joint, base=None):
+        key = (frozenset(joint.candidate.effects), frozenset(base.candidate.effects) if base else frozenset())
+        self.asked.append(key)
+        return self.table[key]
+
+
+def _select(monkeypatch, singles, joint_shares, shrinks, given=()):
+    """Run the selection with the singles' shares, the joint fits' shares and the shrinks."""
+    fits = {frozenset(e.split("+")): _Fit(_Cand(tuple(e.split("+"))), s) for e, s in joint_shares.items()}
+    monkeypatch.setattr(A, "combine", lambda base, point, theta, other: _Cand(base.effects + other.effects))
+    monkeypatch.setattr(A, "fit_candidate", lambda ctx, cand: fits[frozenset(cand.effects)])
+    monkeypatch.setattr(A, "plausible_ranges", lambda prep: {})
+    monkeypatch.setattr(A, "implausible", lambda values, ranges: [])
+    monkeypatch.setattr(A, "LIBRARY", {n: _Cand((n,)) for n in singles} | {"x": _Cand(("x",))})
+    monkeypatch.setattr(A, "EFFECT_PARAMS", {n: () for n in singles})
+
+    def accept_all(ctx, res, base, need):  # tests 1-4 pass wherever the increment reaches the need
+        share = float(((base.chi_ho if base is not None else res.chi0_ho) - res.chi_ho).sum())
+        return A.Test(res.name, share, 9.0, 0.0, None, share >= need, "accepted" if share >= need else "small")
+
+    monkeypatch.setattr(A, "test", accept_all)
+
+    class _Ctx:
+        prep = None
+
+    single_fits = [_Fit(_Cand((n,)), s) for n, s in singles.items()]
+    given_tests = {n: A.Test(n, singles[n], 9.0, 0.0, None, True, "its own held-out test") for n in given}
+    resim = _Resim({(frozenset(j.split("+")), frozenset(b.split("+")) if b else frozenset()): v
+                    for (j, b), v in shrinks.items()})
+    tests, notes = [], []
+    stages = A._select(_Ctx(), sorted(single_fits, key=lambda r: -r.removed), resim, tests, notes, {}, {}, None,
+                       dictionary=False, given=given_tests)
+    return [s.candidate.effects for s in stages], resim
+
+
+def test_a_cause_the_resimulation_rejected_is_judged_again_on_the_next_base(monkeypatch):
+    # round 1: the thrust loss explains most but is re-simulated under the wrong switching law
+    # (shrink < CAUSE_SHRINK); the law is named; round 2: the thrust loss again, on top of it
+    stages, resim = _select(
+        monkeypatch,
+        singles={"loss": 0.8, "law": 0.4},
+        joint_shares={"loss": 0.8, "law": 0.4, "law+loss": 0.7},
+        shrinks={("loss", None): -0.3, ("law", None): 0.4, ("law+loss", "law"): 0.5},
+        given=("law",))
+    assert stages == [("law",), ("law", "loss")]
+    assert (frozenset({"law", "loss"}), frozenset({"law"})) in resim.asked
+
+
+def test_a_candidate_with_its_own_test_is_tried_in_every_round_below_the_screen(monkeypatch):
+    # the law's share on the residuals (0.9 %) is far below SCREEN_SHARE: it is still tried once
+    # the others are named, and named on its own re-simulation
+    assert 0.009 < A.SCREEN_SHARE
+    stages, _ = _select(
+        monkeypatch,
+        singles={"pe": 0.6, "drag": 0.34, "law": 0.009},
+        joint_shares={"pe": 0.6, "drag": 0.34, "law": 0.009, "pe+drag": 0.93, "pe+law": 0.61,
+                      "pe+drag+law": 0.94},
+        shrinks={("pe", None): 0.25, ("pe+drag", "pe"): 0.8, ("pe+drag+law", "pe+drag"): 0.4},
+        given=("law",))
+    assert stages == [("pe",), ("pe", "drag"), ("pe", "drag", "law")]
+
+
+def test_without_its_own_test_a_candidate_below_the_screen_is_not_tried(monkeypatch):
+    stages, _ = _select(
+        monkeypatch,
+        singles={"pe": 0.6, "drag": 0.34, "law": 0.009},
+        joint_shares={"pe": 0.6, "drag": 0.34, "law": 0.009, "pe+drag": 0.93},
+        shrinks={("pe", None): 0.25, ("pe+drag", "pe"): 0.8})
+    assert stages == [("pe",), ("pe", "drag")]
+
+
+@pytest.mark.parametrize("shrink", [A.CAUSE_SHRINK - 0.01, -0.5])
+def test_a_candidate_rejected_on_every_base_is_never_named(monkeypatch, shrink):
+    stages, _ = _select(
+        monkeypatch,
+        singles={"a": 0.7, "b": 0.5},
+        joint_shares={"a": 0.7, "b": 0.5, "a+b": 0.9},
+        shrinks={("a", None): 0.6, ("b", None): shrink, ("a+b", "a"): shrink})
+    assert stages == [("a",)]
