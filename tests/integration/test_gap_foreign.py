@@ -30,27 +30,25 @@ from tests.foreign.judge import judge
 SEED = 9463
 
 #: case -> why the diagnosis misses it today (measured at SEED with ``make validate``;
-#: docs/diagnosis.md, section 8). Three patterns: the switching-law path, judged first, names
-#: ``surface_switching`` for a surface effect of another kind (ventilation, a lagging tilt);
-#: a drag on the unit (``D (1 + a cos 2 beta)``) taken by the hull's quadratic damping; the third
-#: of three effects not added.
-_SURFACE_LAW = "the switching-law path, judged first, names surface_switching for it"
+#: docs/diagnosis.md, section 8). Three patterns: a drag on the unit (``D (1 + a cos 2 beta)``)
+#: taken by the hull's quadratic damping; the third of three effects (or the second of a surface
+#: pair) not added; where a surface effect and another switching law meet, the law or the effect
+#: named for both.
 MISSES: dict[str, str] = {
     "control_bias": "an attitude bias (random walk) of the estimator: unexplained, not no_gap (honest)",
     "unit_drag": "the unit's tilt-dependent drag taken by quadratic_damping (wrong)",
     "unit_drag_tilts": "as unit_drag, even flown at more tilts",
-    "ventilation": f"surface_thrust_loss expected: {_SURFACE_LAW} (wrong)",
     "own_law": "the foreign switching law, seen once a take-off: unexplained (honest)",
     "own_law_sphere": "surface_switching named, the wetted sphere (partial_submersion) not: its windows at the "
                       "surface shrink by 0 %",
     "own_law_ventilation": "surface_thrust_loss named, surface_switching not",
-    "hull_drag+air_drag+unit_drag": f"{_SURFACE_LAW}, the three drags not (wrong)",
+    "hull_drag+air_drag+unit_drag": "surface_switching named alone, the three drags not (wrong)",
     "hull_drag+motor_dynamics+servo_rate": "motor_lag only: the damping and the servo not added",
-    "hull_drag+sphere_hull+ventilation": f"partial_submersion and quadratic_damping right; for the ventilation "
-                                         f"{_SURFACE_LAW}",
+    "hull_drag+sphere_hull+ventilation": "partial_submersion and quadratic_damping right; the ventilation not "
+                                         "added",
     "hull_drag+own_law+actuator_delay": "unexplained, no cause (honest)",
-    "air_drag+servo_rate+ventilation": f"air_drag and servo_lag right; for the ventilation {_SURFACE_LAW}",
-    "air_drag+own_law+parameter_error": "air_drag and surface_switching right; the parameter errors not added",
+    "air_drag+servo_rate+ventilation": "air_drag and servo_lag right; the ventilation not added",
+    "air_drag+own_law+parameter_error": "parameter_error and air_drag right; the law not named",
     "unit_drag+motor_dynamics+ventilation": "motor_lag right; the unit drag taken by quadratic_damping, the "
                                             "ventilation not found",
     "unit_drag+servo_rate+sphere_hull": "servo_lag and partial_submersion right; the unit drag not added",
@@ -58,14 +56,17 @@ MISSES: dict[str, str] = {
                                                 "unit drag not added",
     "hull_drag+motor_dynamics+parameter_error": "parameter_error only (K_1T 33 % low), absorbing the damping and "
                                                 "the motors",
-    "air_drag+motor_dynamics+actuator_delay": "air_drag right; the motors and the delay taken for a switching law",
+    "air_drag+motor_dynamics+actuator_delay": "command_delay and air_drag right; the motors not added (the delay "
+                                              "fitted 0.125 s absorbs their lag)",
     "unit_drag+motor_dynamics+own_law": "unexplained, no cause (honest)",
-    "servo_rate+sphere_hull+own_law": "servo_lag only: the sphere and the law not added",
+    "servo_rate+sphere_hull+own_law": "servo_lag right; surface_thrust_loss named for the wetting sphere and "
+                                      "the law (wrong)",
     "servo_rate+sphere_hull+actuator_delay": "servo_lag and partial_submersion right; the delay not added",
     "servo_rate+sphere_hull+parameter_error": "partial_submersion and parameter_error (K_1T 46 % low); the servo "
                                               "not added",
     "ventilation+own_law+actuator_delay": "command_delay and surface_thrust_loss right; the law not added",
-    "hull_drag+ventilation+parameter_error": f"{_SURFACE_LAW}, the damping and the parameter errors not (wrong)",
+    "hull_drag+ventilation+parameter_error": "surface_switching named alone for the ventilation, the damping and "
+                                             "the parameter errors not (wrong)",
 }
 
 

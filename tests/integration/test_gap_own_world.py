@@ -142,7 +142,7 @@ MISSES: dict[str, str] = {
                    "in the mission and trades with tau_m_water",
     "motor_lag-2": "Q_max_water fitted 0.076 against 0.053 drawn (+42 %): as motor_lag-1",
     "servo_lag-1": "surface_switching named instead of servo_lag: the lagging tilt at the crossings is taken "
-                   "for a switching law, which the law path judges first",
+                   "for a switching law 5 mm deeper, which explains more of them",
     "partial_submersion-2": "h_sub = 0.12 fitted, but the held-out simulation gap shrinks by 0 %: the windows "
                             "near the surface are left out by the switching check",
     "surface_switching-2": "surface_switching named, d_switch fitted 0 against 0.027 drawn: the law search "
