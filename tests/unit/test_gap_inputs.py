@@ -56,3 +56,50 @@ def test_servo_tilt_lag():
     out = servo_tilt(beta, np.full(309, 0.01), P)
     assert abs(out[10 + 20] - (1 - math.exp(-1))) < 1e-9
     assert np.allclose(servo_tilt(beta, np.full(309, 0.01), Parameters()), beta)
+
+
+class _Reading(dict):
+    """Parameters by name that remember which were read."""
+
+    def __init__(self, values):
+        super().__init__(values)
+        self.read = set()
+
+    def __getitem__(self, name):
+        self.read.add(name)
+        return super().__getitem__(name)
+
+
+def test_actual_inputs_read_only_the_actuator_parameters():
+    """:data:`ACTUATOR_PARAMS` (with the switching depths) are all the actual inputs depend on:
+    :meth:`Prepared.actual_inputs` keeps them by these values."""
+    from analysis.gap.plant.inputs import ACTUATOR_PARAMS
+    from model.parameters import NAMES
+
+    base = Parameters().replace(tau_m_air=0.04, tau_m_water=0.12, Q_max_water=0.025, tau_servo=0.2)
+    P = _Reading(dict(zip(NAMES, base.vector())))
+    n = 300
+    rng = np.random.default_rng(4)
+    z = np.concatenate([np.linspace(-0.3, 0.4, n // 2), np.linspace(0.4, -0.3, n - n // 2)])
+    medium = np.where(z > 0.1, WATER, AIR)
+    cmd = rng.uniform(100, 900, (n, 4))
+    motor_speeds(cmd, np.full(n - 1, 0.01), medium, P, z)
+    servo_tilt(rng.uniform(0, 1.5, n), np.full(n - 1, 0.01), P)
+    assert P.read <= set(ACTUATOR_PARAMS) | {"z_delta", "z_hyst"}
+
+
+def test_prepared_keeps_the_actual_inputs_of_the_same_actuators():
+    from analysis.gap.evidence.prepare import prepare
+    from analysis.gap.log.synth import synth
+
+    nominal_log = synth((), seed=3, duration=20.0).log
+    prep = prepare(nominal_log)
+    P = Parameters().replace(tau_m_air=0.04, tau_servo=0.2)
+    omega, beta = prep.actual_inputs(P)
+    again = prep.actual_inputs(P.replace(X_uu=3.0, K_pp=0.01))  # other than the actuators: kept
+    assert again[0] is omega and again[1] is beta
+    fresh = prepare(nominal_log).actual_inputs(P.replace(X_uu=3.0))
+    assert np.array_equal(fresh[0], omega) and np.array_equal(fresh[1], beta)
+    other = prep.actual_inputs(P.replace(tau_m_air=0.05))
+    assert not np.array_equal(other[0], omega)
+    assert not omega.flags.writeable

@@ -39,6 +39,35 @@ def test_engine_matches_the_model_function():
         assert np.allclose(a[k], ref, rtol=1e-12, atol=1e-12)
 
 
+def test_engine_jacobian_columns_are_the_full_jacobians():
+    """Each set of columns has its own compiled Jacobian, its entries the full Jacobian's: any
+    order, repeats, with the accelerations of :meth:`Engine.acc` to the last bit."""
+    import casadi as ca
+
+    from model.parameters import NAMES
+
+    rng = np.random.default_rng(3)
+    P = Parameters().replace(X_uu=3.0, tau_m_air=0.05, eta_in=0.4, w_surf=0.03)
+    n = 4100  # a full chunk and a padded one
+    y = rng.normal(0, 0.3, (n, 12))
+    x = plant_states(y, rng.uniform(0, 1200, (n, 4)), rng.uniform(-1.5, 1.5, n))
+    u = np.column_stack([x[:, 13:17] * 1.01, x[:, 17]])
+    medium = rng.integers(0, 3, n).astype(float)
+    names = ("Z_ww", "X_uu", "eta_in", "X_uu", "m")
+    cols = [NAMES.index(c) for c in names]
+    engine = Engine()
+    a, J = engine.acc_jac(x, u, P.vector(), medium, cols)
+    assert J.shape == (n, 6, len(cols))
+    assert np.array_equal(a, engine.acc(x, u, P.vector(), medium))
+    assert np.array_equal(J[:, :, 1], J[:, :, 3])
+    f = functions.get("plant_rhs")
+    xs, us, ps, ms = ca.SX.sym("x", 18), ca.SX.sym("u", 11), ca.SX.sym("p", len(NAMES)), ca.SX.sym("m")
+    jac = ca.Function("full_jacobian", [xs, us, ps, ms], [ca.jacobian(f(xs, us, ps, ms)[7:13], ps)])
+    for k in (0, 17, 4099):
+        ref = np.array(jac(x[k], np.r_[u[k], np.zeros(6)], P.vector(), medium[k]))[:, cols]
+        assert np.allclose(J[k], ref, rtol=1e-12, atol=1e-12)
+
+
 def test_euler_quaternion_round_trip():
     from analysis.gap.log.quat import euler_of_quat
 

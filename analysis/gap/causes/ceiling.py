@@ -120,10 +120,14 @@ def ceiling(ctx: FitContext, rho: list | None = None, dofs=None, stride: int = 4
         model = ExtraTreesRegressor(n_estimators=30, min_samples_leaf=10, max_features=0.5, n_jobs=1,
                                     random_state=seed)
         model.fit(Xt, yt[:, 0] if len(cols) == 1 else yt)
-        for s in held:
-            if len(rows[s]) == 0:
-                continue
-            pred = model.predict(X_all[rows[s]]).reshape(len(rows[s]), len(cols))
+        held = [s for s in held if len(rows[s])]
+        if not held:
+            continue
+        # one prediction for the fold's held-out segments (a tree predicts each sample on its own:
+        # the same values as segment by segment, without a dispatch of the trees per segment)
+        pred_all = model.predict(X_all[np.concatenate([rows[s] for s in held])]).reshape(-1, len(cols))
+        ends = np.cumsum([len(rows[s]) for s in held])
+        for s, pred in zip(held, np.split(pred_all, ends[:-1])):
             y = rho[s][:, cols]
             for i, dof in enumerate(dofs):
                 gains[dof] += float((y[:, i] ** 2).sum() - ((y[:, i] - pred[:, i]) ** 2).sum())

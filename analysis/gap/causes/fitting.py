@@ -106,6 +106,7 @@ class FitContext:
         self.n_sig = np.array([int(m.sum()) for m in self.sig])
         self.nominal = prep.params
         self._supports: dict = {}
+        self._chi2: dict = {}  # (plant's parameter bytes, support) -> chi-square by segment (table)
 
     def smooth(self, e: np.ndarray) -> np.ndarray:
         """The weak-form average in the compressed index (segments are guarded, so the joins
@@ -149,9 +150,25 @@ class FitContext:
         return self.smooth(inc - self.pred0), (None if J is None else self.smooth(J))
 
     def table(self, cand: Candidate, point: Point, theta: dict) -> Table:
-        """Per-segment normal equations of ``cand`` linearised at ``(point, theta)``."""
+        """Per-segment normal equations of ``cand`` linearised at ``(point, theta)``.
+
+        A profile-only candidate's table (no linear parameter: the segments' chi-squares alone)
+        is kept by the plant's exact parameter values: searches revisit the same plant under
+        other points (a joint search's points list the same values in another order, every
+        search has the nominal plant at its zeros), and its chi-squares are the same.
+        """
         cols = [NAMES.index(n) for n in cand.linear]
-        d, SJ = self.change(self.params(cand, point, theta), cols, cand.support)
+        P = self.params(cand, point, theta)
+        if cols:
+            return self._table(P, cols, cand.support, point, theta)
+        key = (np.asarray(P.vector(), dtype=float).tobytes(), tuple(sorted(cand.support)))
+        if key not in self._chi2:
+            self._chi2[key] = self._table(P, cols, cand.support, point, theta).c
+        return Table(point, dict(theta), np.zeros((len(self.seg), 0, 0)), np.zeros((len(self.seg), 0)),
+                     self._chi2[key].copy())
+
+    def _table(self, P: Parameters, cols: list, support, point: Point, theta: dict) -> Table:
+        d, SJ = self.change(P, cols, support)
         n, p = len(self.seg), len(cols)
         A, b, c = np.zeros((n, p, p)), np.zeros((n, p)), np.zeros(n)
         for s in range(n):

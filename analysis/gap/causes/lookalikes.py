@@ -63,18 +63,31 @@ def _where_they_differ(ev: Evidence, diff: np.ndarray) -> dict:
     return {"dof": DOFS[d], **ev.where.cell(int(k)), "z_rms": float(math.sqrt(energy[d, k] / n)), "samples": n}
 
 
+def _within_reach(mask: np.ndarray, reach: int) -> np.ndarray:
+    """The indices within ``reach`` of a true element of ``mask``."""
+    near = np.convolve(mask.astype(np.int64), np.ones(2 * reach + 1, dtype=np.int64), mode="same") > 0
+    return np.flatnonzero(near)
+
+
 def _at_tilts(ev: Evidence, a: dict, b: dict):
     """RMS difference (floor units) of the two terms with the tilt set to each of TILTS."""
     prep, res = ev.prep, ev.res
     wet = res.usable & (prep.medium[:-1] > 0)
+    if not wet.any():
+        return [0.0] * len(TILTS)
+    # the weak form at the wet intervals reads the increments within the test function's half
+    # length of them only: the plant is evaluated there, nowhere else (zero elsewhere is never read)
+    rows = _within_reach(wet, len(prep.kernel) // 2 + 1)
     out = []
     for beta in TILTS:
         cmd = prep.cmd.copy()
         cmd[:, 4] = beta
-        ia = ev.increments(prep.params.replace(**a), commands=cmd)
-        ib = ev.increments(prep.params.replace(**b), commands=cmd)
-        d = ev.smooth(ia - ib) / res.floor
-        out.append(float(np.sqrt(np.mean(d[wet] ** 2))) if wet.any() else 0.0)
+        ia = ev.increments(prep.params.replace(**a), rows=rows, commands=cmd)
+        ib = ev.increments(prep.params.replace(**b), rows=rows, commands=cmd)
+        diff = np.zeros((prep.n - 1, 6))
+        diff[rows] = ia - ib
+        d = ev.smooth(diff) / res.floor
+        out.append(float(np.sqrt(np.mean(d[wet] ** 2))))
     return out
 
 

@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
-from analysis.mission.simulate import Simulator
+from analysis.mission.simulate import Simulator, rk4_step_function
+from model.compiled import compiled
 from model.parameters import Parameters
 
 from ..evidence.prepare import Prepared
@@ -33,7 +35,7 @@ from ..evidence.segments import Segments
 from ..evidence.where import ZONES
 from ..plant.engine import plant_states
 
-__all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "shrink", "ILL_FACTOR"]
+__all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "simulate_windows", "shrink", "ILL_FACTOR"]
 
 #: A window is cut where the noise alone moves its simulation by more than ILL_FACTOR times the
 #: median window's RMS and more than ILL_FLOOR (m/s); left out if less than a fifth remains.
@@ -193,6 +195,121 @@ def simulate_window(prep: Prepared, sim: Simulator, P: Parameters, win: Window, 
     return out
 
 
+#: Windows advanced together by one call of the compiled RK4 step (the last call padded).
+BATCH = 128
+
+
+@lru_cache(maxsize=None)
+def _batched_step(rhs_name: str):
+    """The simulator's RK4 step (:func:`~analysis.mission.simulate.rk4_step_function`) mapped
+    over :data:`BATCH` states and compiled: per state the same operations as the scalar step."""
+    return compiled(rk4_step_function(rhs_name, 1).map(BATCH, "serial"))
+
+
+def _window_start(prep: Prepared, P: Parameters, win: Window, inputs, perturb):
+    """Initial plant state and medium of a window (as :func:`simulate_window`)."""
+    omega, beta, _ = inputs
+    y0 = prep.y_smooth[win.start].copy()
+    if perturb is not None:
+        y0 = y0 + perturb
+    x = plant_states(y0[None, :], omega[win.start][None, :], np.array([beta[win.start]]))[0]
+    return x, int(prep.medium_for(P)[win.start])
+
+
+def _step_all(step, x, u, p, medium, dt) -> tuple[np.ndarray, np.ndarray]:
+    """One RK4 step of every row (states ``x`` (J, 18), inputs ``u`` (J, 11), parameters ``p``
+    (J, NP), media and step lengths (J,)), :data:`BATCH` rows a call."""
+    xn, mn = np.empty_like(x), np.empty(len(x))
+    for s in range(0, len(x), BATCH):
+        e = min(len(x), s + BATCH)
+        k = e - s
+        X, U, Pm = (np.zeros((BATCH, a.shape[1])) for a in (x, u, p))
+        X[:, 3] = 1.0  # the padding: a level vehicle at rest
+        Pm[:] = p[s]
+        M, H = np.zeros(BATCH), np.full(BATCH, dt[s])
+        X[:k], U[:k], Pm[:k], M[:k], H[:k] = x[s:e], u[s:e], p[s:e], medium[s:e], dt[s:e]
+        xo, mo = step(X.ravel(), U.ravel(), Pm.ravel(), M, H)
+        xn[s:e] = xo.reshape(BATCH, -1)[:k]
+        mn[s:e] = mo[:k]
+    return xn, mn
+
+
+def simulate_windows(prep: Prepared, jobs: list) -> list[np.ndarray]:
+    """:func:`simulate_window` of many windows at once, to the last bit the same.
+
+    Parameters
+    ----------
+    prep : Prepared
+    jobs : list of tuple
+        ``(sim, P, win, inputs, perturb)``, the arguments of :func:`simulate_window` (``inputs``
+        given), every ``sim`` a :class:`~analysis.mission.simulate.Simulator` of the same model
+        Function and step.
+
+    Notes
+    -----
+    The windows advance together interval by interval, each interval in the simulator's
+    substeps (:meth:`Simulator.advance`), every substep of all windows one batched call of the
+    compiled RK4 step. An interval in which a window's medium changes is integrated again from
+    its start by the window's own simulator, which locates the crossing: the scalar path,
+    exactly. The Python loop of a scalar simulation per substep is what this saves.
+    """
+    if not jobs:
+        return []
+    sims = [j[0] for j in jobs]
+    assert len({(s.rhs_name, s.max_step) for s in sims}) == 1, "one model Function and step"
+    step = _batched_step(sims[0].rhs_name)
+    max_step = sims[0].max_step
+    starts = [_window_start(prep, P, w, inp, pert) for _, P, w, inp, pert in jobs]
+    x = np.array([s[0] for s in starts])
+    medium = np.array([s[1] for s in starts], dtype=int)
+    p = np.array([np.asarray(s.params.vector(), dtype=float) for s in sims])  # what each sim steps with
+    begin = np.array([w.start for _, _, w, _, _ in jobs])
+    length = np.array([w.n for _, _, w, _, _ in jobs])
+    n_max = int(length.max())
+    cmd = np.zeros((len(jobs), n_max, 5))  # each window's commands, as its plant receives them
+    for i, (_, _, w, inputs, _) in enumerate(jobs):
+        cmd[i, :w.n] = inputs[2][w.start:w.start + w.n]
+    out = np.full((len(jobs), n_max, 6), np.nan)  # NaN from where a simulation fails
+    alive = np.ones(len(jobs), dtype=bool)
+    u = np.zeros((len(jobs), 11))
+    for j in range(n_max):
+        act = np.flatnonzero(alive & (j < length))
+        if not len(act):
+            break
+        u[act, :5] = cmd[act, j]
+        _advance_interval(step, sims, x, medium, u, p, act, prep.h[begin[act] + j], max_step)
+        ok = np.isfinite(x[act]).all(axis=1)
+        alive[act[~ok]] = False
+        out[act[ok], j] = x[act[ok], 7:13]
+    return [out[i, :n] for i, n in enumerate(length)]
+
+
+def _advance_interval(step, sims, x, medium, u, p, act, h, max_step) -> None:
+    """Advance the rows ``act`` of ``x`` and ``medium`` (in place) over their intervals ``h``
+    with ``u`` held, as :meth:`Simulator.advance` does (its substeps, its crossings)."""
+    h = np.asarray(h, dtype=float)
+    nsub = np.maximum(1, np.ceil(h / max_step - 1e-9).astype(int))
+    dt = h / nsub
+    x0, m0 = x[act].copy(), medium[act].copy()
+    xs, ms = x0.copy(), m0.copy()
+    crossed = np.zeros(len(act), dtype=bool)
+    for i in range(int(nsub.max())):
+        go = np.flatnonzero((i < nsub) & ~crossed)
+        if not len(go):
+            break
+        rows = act[go]
+        xn, mn = _step_all(step, xs[go], u[rows], p[rows], ms[go].astype(float), dt[go])
+        changed = mn.astype(int) != ms[go]
+        crossed[go[changed]] = True
+        keep = go[~changed]
+        xs[keep] = xn[~changed]
+    for c in np.flatnonzero(crossed):  # the crossing located by the window's own simulator
+        a = act[c]
+        xc, mc, _ = sims[a].advance(x0[c], int(m0[c]), u[a].copy(), float(h[c]))
+        xs[c], ms[c] = xc, mc
+    x[act], medium[act] = xs, ms
+
+
 def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Parameters,
            window: float = 1.0, max_windows: int = 240, n_traces: int = 4, seed: int = 0,
            significant: np.ndarray | None = None, excess: np.ndarray | None = None,
@@ -264,19 +381,29 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
     def model_of(w, by_fold, every):
         return every if w.fold < 0 else by_fold.get(w.fold, every)
 
-    runs = []
+    # every window's simulations (before and after, from the smoothed state and perturbed by
+    # the noise drawn window by window) planned first, then run together (simulate_windows)
+    jobs, plans = [], []
     for w in wins:
         P = model_of(w, fitted_by_fold, fitted_all)
         Pb = nominal if base_all is None else model_of(w, base_by_fold or {}, base_all)
         same = tuple(P.vector()) == tuple(Pb.vector())
         s0, i0 = sim_of(Pb)
         s1, i1 = sim_of(P)
-        ref = prep.y_smooth[w.start + 1:w.start + 1 + w.n, 6:12]
-        vb = simulate_window(prep, s0, Pb, w, i0)
-        va = vb if same else simulate_window(prep, s1, P, w, i1)
         noise = rng.standard_normal(12) * sigma_s
-        pb = (simulate_window(prep, s0, Pb, w, i0, perturb=noise) - vb) ** 2
-        pa = pb if same else (simulate_window(prep, s1, P, w, i1, perturb=noise) - va) ** 2
+        first = len(jobs)
+        jobs += [(s0, Pb, w, i0, None), (s0, Pb, w, i0, noise)]
+        if not same:
+            jobs += [(s1, P, w, i1, None), (s1, P, w, i1, noise)]
+        plans.append((w, first, same))
+    sims_out = simulate_windows(prep, jobs)
+    runs = []
+    for w, first, same in plans:
+        ref = prep.y_smooth[w.start + 1:w.start + 1 + w.n, 6:12]
+        vb, vb_noisy = sims_out[first], sims_out[first + 1]
+        va, va_noisy = (vb, vb_noisy) if same else (sims_out[first + 2], sims_out[first + 3])
+        pb = (vb_noisy - vb) ** 2
+        pa = pb if same else (va_noisy - va) ** 2
         div = np.sqrt(np.maximum(pb @ lever, pa @ lever))  # hub-velocity divergence from the noise
         runs.append((w, ref, vb, va, pa, np.where(np.isfinite(div), div, np.inf)))
     # where the sensor noise alone changes a simulation by far more than usual (the hybrid

@@ -200,14 +200,25 @@ def _lags(dt: float) -> np.ndarray:
     return np.unique(np.round(np.geomspace(1, kmax, 18)).astype(int))
 
 
+#: :func:`_integrated` by ``(a, ks)``: every column pair's fit tries the same grid of time
+#: constants (:data:`TAU_GRID`) at the same lags.
+_INTEGRATED: dict = {}
+
+
 def _integrated(a: float, ks: np.ndarray) -> np.ndarray:
     """``sum_{|l|<K} (K - |l|) a^|l|`` for each ``K``: the variance of a sum of ``K`` unit
-    AR(1) samples."""
-    out = np.empty(len(ks))
-    for i, K in enumerate(ks):
-        lags = np.arange(-(K - 1), K)
-        out[i] = float(np.sum((K - np.abs(lags)) * a ** np.abs(lags)))
-    return out
+    AR(1) samples (read-only; kept for the next fit at the same ``a`` and lags)."""
+    key = (float(a), ks.tobytes())
+    if key not in _INTEGRATED:
+        if len(_INTEGRATED) > 4096:  # searches between the grid's values add new ones: bounded
+            _INTEGRATED.clear()
+        out = np.empty(len(ks))
+        for i, K in enumerate(ks):
+            lags = np.arange(-(K - 1), K)
+            out[i] = float(np.sum((K - np.abs(lags)) * a ** np.abs(lags)))
+        out.setflags(write=False)
+        _INTEGRATED[key] = out
+    return _INTEGRATED[key]
 
 
 def _fit_pair_at(D: np.ndarray | None, ks: np.ndarray, f: np.ndarray | None, psd: np.ndarray | None,

@@ -24,12 +24,13 @@ from model.parameters import Parameters
 
 from ..errors import MediumError
 from ..log.flightlog import FlightLog
-from ..plant.engine import Engine, plant_states
-from ..plant.inputs import motor_speeds, servo_tilt
+from ..plant.engine import Engine, euler_to_quat_np, plant_states
+from ..plant.inputs import ACTUATOR_PARAMS, motor_speeds, servo_tilt
 from ..plant.media import derive_medium
 from .noise import kinematic_sigma
 
-__all__ = ["Z_WINDOW", "Z_ORDER", "SURFACE_ZONE", "SWITCH_MARGIN", "Prepared", "prepare", "switching_ambiguous"]
+__all__ = ["Z_WINDOW", "Z_ORDER", "SURFACE_ZONE", "SWITCH_MARGIN", "INPUT_PARAMS", "Prepared", "prepare",
+           "switching_ambiguous"]
 
 #: Smoothing of the depth (s, polynomial order) for the medium and the crossing times.
 Z_WINDOW, Z_ORDER = 0.31, 3
@@ -87,6 +88,12 @@ class Prepared:
     media : dict
         Medium sequences of other switching depths, ``(z_delta, z_hyst) -> (N,)``
         (:meth:`medium_for`), filled on demand.
+    inputs : dict
+        The actual inputs of the plants evaluated so far (:meth:`actual_inputs`), by the values
+        of :data:`INPUT_PARAMS`, filled on demand.
+    shared : dict
+        What depends on the logged states ``y`` alone (:attr:`base_states`), filled on demand and
+        shared with the copies of :meth:`trusting_band` and :meth:`with_commands`.
     """
 
     log: FlightLog
@@ -107,6 +114,8 @@ class Prepared:
     band_trusted: tuple | None = field(default=None, repr=False)
     media: dict = field(default_factory=dict, repr=False)
     plunge: np.ndarray | None = None
+    inputs: dict = field(default_factory=dict, repr=False, compare=False)
+    shared: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def n(self) -> int:
@@ -136,10 +145,28 @@ class Prepared:
         return self.cmd if delay <= 0 else delayed_commands(self.t, self.cmd, delay)
 
     def actual_inputs(self, P) -> tuple[np.ndarray, np.ndarray]:
-        """Actual motor speeds (N, 4) and tilt (N,) of the plant ``P`` behind the commands."""
-        cmd = self.commands_of(P)
-        return (motor_speeds(cmd[:, :4], self.h, self.medium_for(P), P, self.y_smooth[:, 2]),
-                servo_tilt(cmd[:, 4], self.h, P))
+        """Actual motor speeds (N, 4) and tilt (N,) of the plant ``P`` behind the commands
+        (read-only: kept for the next plant with the same :data:`INPUT_PARAMS`, as a fit's
+        linear parameters leave them)."""
+        key = np.array([P[n] for n in INPUT_PARAMS], dtype=float).tobytes()  # exact: -0.0 is not 0.0
+        if key not in self.inputs:
+            if len(self.inputs) >= MAX_INPUTS:  # a profile search visits many: keep the latest
+                del self.inputs[next(iter(self.inputs))]
+            cmd = self.commands_of(P)
+            omega = motor_speeds(cmd[:, :4], self.h, self.medium_for(P), P, self.y_smooth[:, 2])
+            beta = servo_tilt(cmd[:, 4], self.h, P)
+            self.inputs[key] = (_read_only(omega), _read_only(beta))
+        return self.inputs[key]
+
+    @property
+    def base_states(self) -> np.ndarray:
+        """The plant states (N, 18) of the logged outputs (:func:`~..plant.engine.plant_states`)
+        with the motor speeds and tilt zero: the attitude's quaternions computed once, for this
+        log and its copies with other commands or trusted intervals (read-only)."""
+        if "base_states" not in self.shared:
+            self.shared["base_states"] = _read_only(plant_states(self.y, np.zeros((self.n, 4)), np.zeros(self.n),
+                                                                 euler_to_quat_np(self.y[:, 3:6])))
+        return self.shared["base_states"]
 
     def increments(self, P, engine: Engine, columns=None, rows=None):
         """Model velocity increments ``h/2 (a(x_k, u_k) + a(x_k+1, u_k))`` of every interval.
@@ -160,12 +187,15 @@ class Prepared:
         jac : ndarray (n, 6, len(columns)), only if ``columns`` is given
         """
         omega, beta = self.actual_inputs(P)
-        x = plant_states(self.y, omega, beta)
         pv = np.asarray(P.vector(), dtype=float)
         k = np.arange(self.n - 1) if rows is None else np.asarray(rows)
+        # the states at both ends of every interval, gathered once from the states of the log
+        ends = np.concatenate([k, k + 1])
+        xk = self.base_states[ends]
+        xk[:, 13:17] = omega[ends]
+        xk[:, 17] = beta[ends]
         u = self.commands_of(P)[k]
         m = self.medium_for(P)[k].astype(float)
-        xk = np.concatenate([x[k], x[k + 1]])
         uk = np.concatenate([u, u])
         mk = np.concatenate([m, m])
         half = 0.5 * self.h[k][:, None]
@@ -174,7 +204,8 @@ class Prepared:
             return half * (a[: len(k)] + a[len(k):])
         a, J = engine.acc_jac(xk, uk, pv, mk, columns)
         inc = half * (a[: len(k)] + a[len(k):])
-        jac = half[:, :, None] * (J[: len(k)] + J[len(k):])
+        jac = J[: len(k)] + J[len(k):]
+        jac *= half[:, :, None]  # in place: the Jacobian is the largest array of a fit
         return inc, jac
 
     def smooth(self, e: np.ndarray) -> np.ndarray:
@@ -190,11 +221,25 @@ class Prepared:
         """The samples with the switching band trusted: its intervals used, as where the model's
         own switching law holds (:mod:`analysis.gap.evidence.switching` decides)."""
         valid, untrusted = self.band_trusted
-        return replace(self, valid=valid, untrusted=untrusted, band=np.zeros_like(self.band), media={})
+        return replace(self, valid=valid, untrusted=untrusted, band=np.zeros_like(self.band), media={}, inputs={})
 
     def with_commands(self, cmd: np.ndarray) -> "Prepared":
         """The samples with other commands (N, 5): the logged ones delayed, or another tilt."""
-        return replace(self, cmd=cmd, media={})
+        return replace(self, cmd=cmd, media={}, inputs={})
+
+
+#: The parameters the actual inputs depend on (:meth:`Prepared.actual_inputs`): the actuators'
+#: (:data:`~..plant.inputs.ACTUATOR_PARAMS`), the switching depths (:meth:`Prepared.medium_for`)
+#: and the command delay (:meth:`Prepared.commands_of`).
+INPUT_PARAMS = ACTUATOR_PARAMS + ("z_delta", "z_hyst", "delay_s")
+#: Most plants' actual inputs a :class:`Prepared` keeps (14 MB each for an hour's log at 100 Hz): a fit's
+#: Gauss-Newton steps and a joint search's revisits need the latest few.
+MAX_INPUTS = 4
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
 
 def prepare(log: FlightLog, params: Parameters | None = None, kernel_s: float = 0.3,

@@ -3,14 +3,19 @@
 The diagnosis evaluates the model (the plant of :mod:`model.effects` with the nominal or a
 candidate's parameters: with every effect parameter at its default the plant is the paper's
 model exactly) at every logged state and input, often, and needs its Jacobian with respect to
-the parameters for the fits. :class:`Engine` maps ``plant_rhs`` over chunks of samples with
+some parameters for the fits. :class:`Engine` maps ``plant_rhs`` over chunks of samples with
 CasADi's ``Function.map``, compiles the result to C once (:func:`model.compiled.compiled`, disk
-cache) and calls it on numpy arrays: about 0.5 us per sample for the accelerations and 1.2 us
-with the full parameter Jacobian, so a 1-hour log at 100 Hz takes under a second per pass.
+cache) and calls it on numpy arrays: about 0.5 us per sample for the accelerations.
+
+The Jacobian is compiled per set of parameter columns a fit asks for (its entries selected from
+the one full symbolic Jacobian, so every value is the full Jacobian's to the last bit): a
+candidate's few columns cost about as much as the accelerations, the full 75 columns five times
+more.
 """
 
 from __future__ import annotations
 
+import hashlib
 from functools import lru_cache
 
 import casadi as ca
@@ -28,18 +33,77 @@ NP = len(NAMES)
 
 
 @lru_cache(maxsize=None)
-def _mapped(kind: str):
+def _symbolic():
+    """The plant's accelerations ``plant_rhs[7:13]`` in symbols ``(x, u, p, m)``, and their full
+    dense Jacobian in ``p`` (built once: a column subset selects from it)."""
     f = functions.get("plant_rhs")
     x = ca.SX.sym("x", 18)
     u = ca.SX.sym("u", 11)
     p = ca.SX.sym("p", NP)
     m = ca.SX.sym("m")
     acc = f(x, u, p, m)[7:13]
-    if kind == "acc":
-        g = ca.Function("gap_acc", [x, u, p, m], [acc])
+    return (x, u, p, m), acc, ca.densify(ca.jacobian(acc, p))
+
+
+@lru_cache(maxsize=None)
+def _mapped(columns: tuple | None = None) -> "_Buffered":
+    """The compiled accelerations over :data:`CHUNK` samples, with the Jacobian's ``columns``
+    (sorted parameter indices) if given."""
+    args, acc, jac = _symbolic()
+    if columns is None:
+        g = ca.Function("gap_acc", list(args), [acc])
     else:
-        g = ca.Function("gap_acc_jac", [x, u, p, m], [acc, ca.densify(ca.jacobian(acc, p))])
-    return compiled(g.map(CHUNK, "serial"))
+        # selecting the entries keeps only their own nodes of the full Jacobian's expression
+        # graph: the same operations in the same order, fewer of them
+        # transposed: each sample's block is (6, len(columns)) row-major, the layout of the result
+        tag = hashlib.sha256(np.asarray(columns, dtype=np.int64).tobytes()).hexdigest()[:10]
+        g = ca.Function(f"gap_acc_jac_{tag}", list(args), [acc, jac[:, list(columns)].T])
+    return _Buffered(compiled(g.map(CHUNK, "serial")).function)
+
+
+class _Buffered:
+    """A mapped Function called on its own input buffers, which the caller fills in place.
+
+    Notes
+    -----
+    The parameter vector, the same for every chunk of a call (and often for several calls), is
+    tiled into its buffer only when it changes (:meth:`set_params`): 75 values a sample, the
+    largest input by far. Not thread-safe: one instance per thread.
+    """
+
+    def __init__(self, function: ca.Function):
+        self.inputs = [np.zeros(function.sparsity_in(i).numel()) for i in range(function.n_in())]
+        self.outputs = [np.zeros(function.sparsity_out(i).numel()) for i in range(function.n_out())]
+        self._buf, self._trigger = function.buffer()
+        for i, a in enumerate(self.inputs):
+            self._buf.set_arg(i, memoryview(a))
+        for i, a in enumerate(self.outputs):
+            self._buf.set_res(i, memoryview(a))
+        self.x = self.inputs[0].reshape(CHUNK, 18)
+        self.u = self.inputs[1].reshape(CHUNK, 11)
+        self.p = self.inputs[2].reshape(CHUNK, NP)
+        self.m = self.inputs[3]
+        self._p_key = None  # bytes of the parameter vector tiled in ``p``, None if per sample
+
+    def set_params(self, pv: np.ndarray) -> None:
+        """The same parameters ``pv`` (NP,) at every sample of the chunk (exact bytes compared:
+        a -0.0 is not a 0.0)."""
+        key = pv.tobytes()
+        if key != self._p_key:
+            self.p[:] = pv
+            self._p_key = key
+
+    def set_sample_params(self, pk: np.ndarray) -> None:
+        """Per-sample parameters ``pk`` (k, NP) for the first ``k`` samples (the rest padded with
+        the first row)."""
+        k = len(pk)
+        self.p[:k] = pk
+        self.p[k:] = pk[0]
+        self._p_key = None
+
+    def __call__(self):
+        self._trigger()
+        return self.outputs
 
 
 def euler_to_quat_np(eul: np.ndarray) -> np.ndarray:
@@ -56,12 +120,13 @@ def euler_to_quat_np(eul: np.ndarray) -> np.ndarray:
     ])
 
 
-def plant_states(y: np.ndarray, omega: np.ndarray, beta: np.ndarray) -> np.ndarray:
-    """Plant states (N, 18) from outputs ``y`` (N, 12) and the actual motor speeds and tilt."""
+def plant_states(y: np.ndarray, omega: np.ndarray, beta: np.ndarray, quat: np.ndarray | None = None) -> np.ndarray:
+    """Plant states (N, 18) from outputs ``y`` (N, 12) and the actual motor speeds and tilt
+    (``quat``: the attitude quaternions of ``y`` if known, :func:`euler_to_quat_np`)."""
     n = len(y)
     x = np.empty((n, 18))
     x[:, 0:3] = y[:, 0:3]
-    x[:, 3:7] = euler_to_quat_np(y[:, 3:6])
+    x[:, 3:7] = euler_to_quat_np(y[:, 3:6]) if quat is None else quat
     x[:, 7:13] = y[:, 6:12]
     x[:, 13:17] = omega
     x[:, 17] = beta
@@ -74,57 +139,59 @@ class Engine:
     Notes
     -----
     Inputs are row-major arrays: ``x`` (N, 18) plant states, ``u`` (N, 5 or 11) inputs (the
-    external wrench is zero if only 5 columns are given), ``p`` (57,) or (N, 57) parameter
-    vectors, ``medium`` (N,) codes.
+    external wrench is zero if only 5 columns are given), ``p`` (NP,) or (N, NP) parameter
+    vectors, ``medium`` (N,) codes. The compiled Functions are shared by the Engines of a
+    process (one per thread).
     """
 
     def __init__(self):
-        self._acc = _mapped("acc")
-        self._jac = None
+        self._acc = _mapped()
 
-    def _chunks(self, x, u, p, medium):
+    @staticmethod
+    def _chunks(f: _Buffered, x, u, p, medium):
+        """Fill ``f``'s buffers chunk by chunk; yields ``(s, e, k)`` (rows ``s:e``, ``k`` of them)."""
         n = len(x)
-        u11 = np.zeros((n, 11))
-        u11[:, : u.shape[1]] = u
         p = np.asarray(p, dtype=float)
         per_sample = p.ndim == 2
-        pc = None if per_sample else np.tile(p[:, None], (1, CHUNK)).ravel("F")
+        if not per_sample:
+            f.set_params(np.ascontiguousarray(p))
+        nu = u.shape[1]
         for s in range(0, n, CHUNK):
             e = min(n, s + CHUNK)
             k = e - s
-            X = np.zeros((CHUNK, 18))
-            X[:, 3] = 1.0
-            U = np.zeros((CHUNK, 11))
-            M = np.zeros(CHUNK)
-            X[:k], U[:k], M[:k] = x[s:e], u11[s:e], medium[s:e]
+            f.x[:k], f.u[:k, :nu], f.m[:k] = x[s:e], u[s:e], medium[s:e]
+            f.u[:k, nu:] = 0.0
+            if k < CHUNK:  # the padding: a level vehicle at rest in air
+                f.x[k:] = 0.0
+                f.x[k:, 3] = 1.0
+                f.u[k:] = 0.0
+                f.m[k:] = 0.0
             if per_sample:
-                P = np.tile(p[0][None, :], (CHUNK, 1))
-                P[:k] = p[s:e]
-                P = P.ravel()
-            else:
-                P = pc
-            yield s, e, k, X.ravel(), U.ravel(), P, M
+                f.set_sample_params(p[s:e])
+            yield s, e, k
 
     def acc(self, x, u, p, medium) -> np.ndarray:
         """Accelerations (N, 6) ``[u v w p q r]`` dot."""
         out = np.empty((len(x), 6))
-        for s, e, k, X, U, P, M in self._chunks(x, u, p, medium):
-            res = self._acc(X, U, P, M)
-            out[s:e] = res.reshape(CHUNK, 6)[:k]
+        f = self._acc
+        for s, e, k in self._chunks(f, x, u, p, medium):
+            out[s:e] = f()[0].reshape(CHUNK, 6)[:k]
         return out
 
     def acc_jac(self, x, u, p, medium, columns) -> tuple[np.ndarray, np.ndarray]:
         """Accelerations (N, 6) and their derivatives (N, 6, len(columns)) with respect to the
         parameters at indices ``columns`` of :data:`model.parameters.NAMES`."""
-        if self._jac is None:
-            self._jac = _mapped("jac")
         columns = np.asarray(columns, dtype=int)
+        compiled_cols, where = np.unique(columns, return_inverse=True)
+        f = _mapped(tuple(int(c) for c in compiled_cols))
+        nc = len(compiled_cols)
+        same = np.array_equal(where, np.arange(nc))  # the columns asked for, in order, no repeat
         out = np.empty((len(x), 6))
         jac = np.empty((len(x), 6, len(columns)))
-        for s, e, k, X, U, P, M in self._chunks(x, u, p, medium):
-            a, J = self._jac(X, U, P, M)
+        for s, e, k in self._chunks(f, x, u, p, medium):
+            a, J = f()
             out[s:e] = a.reshape(CHUNK, 6)[:k]
-            # the mapped Jacobian is (6, NP*CHUNK) column-major: sample j holds columns j*NP..
-            Jr = J.reshape(CHUNK, NP, 6)[:k]
-            jac[s:e] = np.transpose(Jr[:, columns, :], (0, 2, 1))
+            # the mapped (transposed) Jacobian: sample j's (6, nc) block row-major at j*6*nc
+            Jr = J.reshape(CHUNK, 6, nc)[:k]
+            jac[s:e] = Jr if same else Jr[:, :, where]
         return out, jac

@@ -23,7 +23,12 @@ from scipy.signal import lfilter
 
 from model.dynamics import WATER
 
-__all__ = ["motor_speeds", "servo_tilt", "first_order_hold", "sensed_speeds"]
+__all__ = ["ACTUATOR_PARAMS", "motor_speeds", "servo_tilt", "first_order_hold", "sensed_speeds"]
+
+#: Every parameter :func:`motor_speeds` and :func:`servo_tilt` read (besides the switching
+#: depths ``z_delta`` and ``z_hyst`` of the crossings): the actual inputs of two plants that
+#: agree on these are the same (``tests/unit/test_gap_inputs.py`` checks it).
+ACTUATOR_PARAMS = ("tau_m_air", "tau_m_water", "Q_max_water", "K_1M", "tau_servo")
 
 
 def first_order_hold(cmd: np.ndarray, h: np.ndarray, tau: np.ndarray, x0) -> np.ndarray:
