@@ -14,6 +14,7 @@ tried once more after the flight is loaded again on a live worker.
 from __future__ import annotations
 
 import logging
+import threading
 
 from . import flight as F
 
@@ -39,6 +40,8 @@ class InProcess:
     """Every call made in this process, when its result is asked for."""
 
     workers = ["local"]
+    #: no worker beside this process: the pooled fit's independent fits run one after another
+    parallel = False
 
     def submit(self, fn, *args):
         return _Later(fn, args)
@@ -56,9 +59,12 @@ class InProcess:
 class OnDask:
     """Tasks on the cluster of ``client`` (impure: every call runs), and a host actor per worker."""
 
+    parallel = True
+
     def __init__(self, client):
         self.client = client
         self.hosts: dict = {}
+        self._lock = threading.Lock()  # the pooled fit calls from several threads
 
     @property
     def workers(self) -> list:
@@ -68,10 +74,11 @@ class OnDask:
         return self.client.submit(fn, *args, pure=False)
 
     def _host(self, worker: str):
-        if worker not in self.hosts:
-            fut = self.client.submit(F.Host, workers=[worker], allow_other_workers=False, actor=True)
-            self.hosts[worker] = fut.result()
-        return self.hosts[worker]
+        with self._lock:
+            if worker not in self.hosts:
+                fut = self.client.submit(F.Host, workers=[worker], allow_other_workers=False, actor=True)
+                self.hosts[worker] = fut.result()
+            return self.hosts[worker]
 
     def call(self, worker: str, name: str, *args):
         try:
@@ -109,6 +116,11 @@ class Flights:
     def __init__(self, runner, jobs: list, delays: list, where: list):
         self.runner, self.jobs, self.delays, self.where = runner, jobs, delays, list(where)
         self.keys = [j.key for j in jobs]
+
+    @property
+    def parallel(self) -> bool:
+        """Workers run beside this process: independent fits may call them at once."""
+        return bool(getattr(self.runner, "parallel", False))
 
     def _groups(self, indices) -> dict:
         out: dict = {}

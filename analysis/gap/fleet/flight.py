@@ -18,6 +18,7 @@ pooled fit computes again only what the fleet's search asks beyond them.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import tempfile
 import threading
 import time
@@ -28,7 +29,7 @@ import numpy as np
 
 from ..causes.fitting import FitContext
 from ..causes.remainder import periodic_remainder
-from ..causes.shrink import shrink
+from ..causes.shrink import _focus, shrink
 from ..diagnose import diagnose
 from ..evidence.evidence import Evidence
 from ..evidence.prepare import prepare
@@ -112,6 +113,8 @@ class Resident:
     delay_s: float
     cache: dict = field(default_factory=dict)
     ctx: FitContext | None = None
+    #: the held-out re-simulations made (:func:`resimulate`), by their models
+    resims: dict = field(default_factory=dict)
     mask: np.ndarray | None = None
 
 
@@ -286,16 +289,33 @@ def resimulate(key: str, after: dict, before: dict | None, acts: tuple | None, w
             zb = z0 if acts[1] is None else z0 - ev.change(acts[1])
             zj = z0 - ev.change(acts[0])
             weights = np.maximum(zb ** 2 - zj ** 2, 0.0)
-        fitted = P.replace(**after)
-        base = None if before is None else P.replace(**before)
-        out = shrink(ev.prep, one, {0: fitted}, fitted, window=window_s, max_windows=max_windows,
-                     significant=r.mask, excess=weights, noise=res.noise,
-                     base_by_fold=None if base is None else {0: base}, base_all=base)
         # each window's significant excess, as shrink weighs it: the fleet picks the windows that
         # hold most of the fleet's excess (not each flight's own)
         e = np.where(r.mask, weights, 0.0).sum(axis=1)
+        # the windows and their simulations depend on the models only, not on the weights (which
+        # choose the focus): a pair of models re-simulated before (the cause's increment, then
+        # the gap of the same joint model) is not simulated again
+        key = (_items(after), None if before is None else _items(before), float(window_s), int(max_windows))
+        done = r.resims.get(key)
+        if done is None:
+            fitted = P.replace(**after)
+            base = None if before is None else P.replace(**before)
+            out = shrink(ev.prep, one, {0: fitted}, fitted, window=window_s, max_windows=max_windows,
+                         significant=r.mask, excess=weights, noise=res.noise,
+                         base_by_fold=None if base is None else {0: base}, base_all=base)
+            r.resims[key] = out
+        else:
+            out = dataclasses.replace(done, focus=_focus(done.windows, e, _FOCUS_SHARE) if done.windows else None)
         out.window_excess = np.array([max(float(e[w.start:w.start + w.n].sum()), 0.0) for w in out.windows])
         return out
+
+
+#: the share of the weights :func:`~analysis.gap.causes.shrink.shrink` measures the gap on (its default)
+_FOCUS_SHARE = inspect.signature(shrink).parameters["focus_share"].default
+
+
+def _items(values: dict) -> tuple:
+    return tuple(sorted((k, float(v)) for k, v in values.items()))
 
 
 def remainder(key: str, params: dict) -> list:

@@ -25,6 +25,7 @@ The remote side is a :class:`Flights` service (local or on a Dask cluster, :mod:
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -229,11 +230,13 @@ class PooledContext:
         self.n_sig = np.concatenate([f.n_sig for f in flights])
         self.medium = np.concatenate([f.seg_medium for f in flights])
         self.calls = {"tables": 0, "rho": 0}
+        self._count = threading.Lock()  # fits made in several threads
 
     def table(self, cand, point, theta: dict) -> Table:
         """Per-segment normal equations of ``cand`` at ``(point, theta)``: each flight's own,
         stacked in flight order."""
-        self.calls["tables"] += 1
+        with self._count:
+            self.calls["tables"] += 1
         parts = self.service.tables(cand, point, theta)
         A = np.concatenate([p[0] for p in parts])
         b = np.concatenate([p[1] for p in parts])
@@ -245,7 +248,8 @@ class PooledContext:
         own command delay), in the order given. ``support`` (where the terms act, as
         :meth:`~analysis.gap.causes.fitting.FitContext.rho`) is not used: every interval is
         evaluated, which gives the same residuals."""
-        self.calls["rho"] += 1
+        with self._count:
+            self.calls["rho"] += 1
         segments = [int(s) for s in segments]
         out: dict = {}
         by_flight: dict = {}
