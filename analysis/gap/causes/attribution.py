@@ -296,8 +296,11 @@ def _trials(ctx: FitContext, singles: list, joint: CandidateResult | None, alway
              and (r.held_out_explained >= SCREEN_SHARE or r.name in always)]
     names = names[:MAX_TRIALS] + [n for n in names[MAX_TRIALS:] if n in always]
     own = {r.name: r.candidate for r in singles if r.name in always}  # the law the crossings chose
-    return [(n, fit_candidate(ctx, combine(joint.candidate, joint.point, joint.theta, own.get(n, LIBRARY[n]))))
-            for n in names]
+    cands = [combine(joint.candidate, joint.point, joint.theta, own.get(n, LIBRARY[n])) for n in names]
+    # independent fits: a context with workers beside it (a fleet's) fits them at once, each the
+    # same fit as alone, in this order
+    fits = list(getattr(ctx, "map", map)(lambda c: fit_candidate(ctx, c), cands))
+    return list(zip(names, fits))
 
 
 def _given(t: Test, r: CandidateResult, base: CandidateResult | None) -> Test:

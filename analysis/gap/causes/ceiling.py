@@ -89,7 +89,10 @@ def ceiling(ctx: FitContext, rho: list | None = None, dofs=None, stride: int = 4
     The regressor is an extremely randomised tree ensemble (``ExtraTreesRegressor``, 30
     trees, leaves of 10 samples or more, half the features per split), one multi-output
     model for the DOFs: on the library's synthetic logs it reached a higher held-out share than
-    histogram gradient boosting at a fraction of the time (docs/diagnosis.md).
+    histogram gradient boosting at a fraction of the time (docs/diagnosis.md). A context with
+    idle cores beside it (a fleet's, whose workers wait while the forests grow) says how many in
+    ``ctx.ceiling_jobs``: the trees grow on them, each from its own seed drawn from ``seed`` as
+    with one job, so the forest is the same; it predicts on one (the trees' sum in one order).
     """
     from sklearn.ensemble import ExtraTreesRegressor
 
@@ -107,6 +110,7 @@ def ceiling(ctx: FitContext, rho: list | None = None, dofs=None, stride: int = 4
         dofs = tuple(DOFS[d] for d in order[:3] if excess_by_dof[d] > 0.05 * max(excess_by_dof.sum(), 1e-12))
     cols = [DOFS.index(d) for d in dofs]
     gains = dict.fromkeys(dofs, 0.0)
+    jobs = int(getattr(ctx, "ceiling_jobs", 1))
     if not cols:
         return Ceiling(0.0, gains, tuple(dofs))
     for f in range(seg.n_folds):
@@ -117,9 +121,10 @@ def ceiling(ctx: FitContext, rho: list | None = None, dofs=None, stride: int = 4
         step = max(stride, int(np.ceil(n_train / max_train)))
         Xt = np.concatenate([X_all[rows[s]] for s in train])[::step]
         yt = np.concatenate([rho[s][:, cols] for s in train])[::step]
-        model = ExtraTreesRegressor(n_estimators=30, min_samples_leaf=10, max_features=0.5, n_jobs=1,
+        model = ExtraTreesRegressor(n_estimators=30, min_samples_leaf=10, max_features=0.5, n_jobs=jobs,
                                     random_state=seed)
         model.fit(Xt, yt[:, 0] if len(cols) == 1 else yt)
+        model.set_params(n_jobs=1)
         held = [s for s in held if len(rows[s])]
         if not held:
             continue

@@ -25,6 +25,7 @@ The remote side is a :class:`Flights` service (local or on a Dask cluster, :mod:
 
 from __future__ import annotations
 
+import os
 import threading
 from dataclasses import dataclass, field
 
@@ -196,6 +197,12 @@ class PooledEvidence:
     res: PooledRes
 
 
+#: Fits asking the workers at once (:meth:`PooledContext.map`: each table call keeps every worker
+#: busy with its flights; several in flight fill the gaps: a worker done with its flights, this
+#: process solving).
+THREADS = 3
+
+
 class PooledContext:
     """The fit context of a fleet (module docstring).
 
@@ -231,6 +238,23 @@ class PooledContext:
         self.medium = np.concatenate([f.seg_medium for f in flights])
         self.calls = {"tables": 0, "rho": 0}
         self._count = threading.Lock()  # fits made in several threads
+        # the black box's forests grow in this process while the workers wait: on as many of its
+        # cores as there are workers (the same forest, :func:`~analysis.gap.causes.ceiling.ceiling`)
+        self.service_parallel = bool(getattr(service, "parallel", False))
+        workers = getattr(getattr(service, "runner", None), "workers", ())
+        self.ceiling_jobs = min(os.cpu_count() or 1, max(len(workers), 1)) if self.service_parallel else 1
+
+    def map(self, fn, items) -> list:
+        """``[fn(x) for x in items]``: with workers beside this process, :data:`THREADS` at a time
+        (independent fits, each asking the flights: several in flight fill the workers' gaps),
+        the results in the order of ``items``."""
+        items = list(items)
+        if not self.service_parallel or len(items) <= 1:
+            return [fn(x) for x in items]
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=min(THREADS, len(items)), thread_name_prefix="fleet-fit") as pool:
+            return list(pool.map(fn, items))
 
     def table(self, cand, point, theta: dict) -> Table:
         """Per-segment normal equations of ``cand`` at ``(point, theta)``: each flight's own,

@@ -14,8 +14,9 @@ verdict from ``explained`` for fitted values outside their plausible ranges, a p
 remainder in any flight, or a gap that shrinks by less than
 :data:`~analysis.gap.causes.attribution.EXPLAINED_SHRINK`.
 
-The single candidates are independent fits: on workers beside this process, :data:`THREADS` of
-them ask the flights at once (each fit the same as alone, the singles in the library's order).
+The single candidates, and each round's joint trials, are independent fits: on workers beside
+this process, :data:`~.pooled.THREADS` of them ask the flights at once (each fit the same as alone, in
+the order of one after another).
 """
 
 from __future__ import annotations
@@ -31,8 +32,7 @@ from ..causes.library import LIBRARY
 from ..causes.shrink import ShrinkResult
 from .pooled import PooledContext
 
-__all__ = ["PER_FLIGHT", "POOL_LIBRARY", "THREADS", "PooledResimulator", "Vehicle", "diagnose_vehicle",
-           "pooled_shrink"]
+__all__ = ["PER_FLIGHT", "POOL_LIBRARY", "PooledResimulator", "Vehicle", "diagnose_vehicle", "pooled_shrink"]
 
 #: Effects that stay per flight: never fitted across flights.
 PER_FLIGHT = ("command_delay",)
@@ -148,30 +148,13 @@ def _judge(att: Attribution, ctx: PooledContext) -> tuple[list, list]:
     return flags, periodic
 
 
-#: Fits asking the workers at once (each table call keeps every worker busy with its flights;
-#: several in flight fill the gaps: a worker done with its flights, this process solving).
-THREADS = 3
-
-
-def _concurrently(calls: list, threads: int) -> list:
-    """``[c() for c in calls]``, ``threads`` at a time (in this thread if one)."""
-    if threads <= 1 or len(calls) <= 1:
-        return [c() for c in calls]
-    from concurrent.futures import ThreadPoolExecutor
-
-    with ThreadPoolExecutor(max_workers=min(threads, len(calls)), thread_name_prefix="fleet-fit") as pool:
-        return list(pool.map(lambda c: c(), calls))
-
-
 def diagnose_vehicle(ctx: PooledContext, with_ceiling: bool = True, window_s: float = 1.0,
                      max_windows: int = 240) -> Vehicle:
     """The fleet's causes, their naming and the judgement (module docstring)."""
     resim = PooledResimulator(ctx, window_s, max_windows)
-    parallel = getattr(ctx.service, "parallel", False)
-    # the singles are independent fits: several at once on workers (each the same fit, in the
-    # library's order)
-    singles = _concurrently([lambda c=c: fit_candidate(ctx, c) for c in POOL_LIBRARY.values()],
-                            THREADS if parallel else 1)
+    # the singles, and each round's joint trials (``ctx.map``), are independent fits: several at
+    # once on workers (each the same fit, in the library's order)
+    singles = ctx.map(lambda c: fit_candidate(ctx, c), POOL_LIBRARY.values())
     att = attribute(ctx, resim, with_ceiling=with_ceiling, singles=singles, library=POOL_LIBRARY, dictionary=False)
     per_flight = resim.per_flight
     flags, periodic = _judge(att, ctx)
