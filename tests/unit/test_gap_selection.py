@@ -94,7 +94,7 @@ def _select(monkeypatch, singles, joint_shares, shrinks, given=()):
     resim = _Resim({(frozenset(j.split("+")), frozenset(b.split("+")) if b else frozenset()): v
                     for (j, b), v in shrinks.items()})
     tests, notes = [], []
-    stages = A._select(_Ctx(), sorted(single_fits, key=lambda r: -r.removed), resim, tests, notes, {}, {}, None,
+    stages = A._select(_Ctx(), sorted(single_fits, key=lambda r: -r.removed), resim, tests, notes, {}, {},
                        dictionary=False, given=given_tests)
     return [s.candidate.effects for s in stages], resim
 

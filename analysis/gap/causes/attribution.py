@@ -36,9 +36,11 @@ after round (at most :data:`MAX_CAUSES` causes):
   one that fails 6 or 7 is listed with the reason; the next passing one is judged on its own
   increment. Once a cause is named, the others are all judged again on top of it, those that
   failed 6 or 7 too: a cause rejected for a mismatch the new one removes (a surface effect
-  re-simulated with the model's switching law where the flight follows another) is not lost. Where no single candidate passes the first round,
-  the pairs of the :data:`PAIR_POOL` best are fitted together (two effects can each hide the
-  other).
+  re-simulated with the model's switching law where the flight follows another) is not lost.
+  Where no single candidate passes the first round, the pairs of the :data:`PAIR_POOL` best are
+  fitted together (two effects can each hide the other). A candidate with its own held-out test
+  (``given``: the switching law, judged on the crossings, which the residuals leave out) takes
+  it in place of tests 1-4 and is tried in every round until named, below the screen too.
 
 ``importance`` of a cause is the held-out share lost when it is dropped and the others are
 refitted without it; ``causes`` are ordered by it.
@@ -373,12 +375,12 @@ def _masses(ctx: FitContext) -> dict:
 
 
 def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shrinks: dict,
-            increments: dict, start: list | None, dictionary: bool = True, given: dict | None = None) -> list:
+            increments: dict, dictionary: bool = True, given: dict | None = None) -> list:
     """The forward selection (module docstring); returns the stages (joint fits) named.
     ``given``: effect -> its own held-out test where that is not on the residuals (the switching
     law, on the crossings), used in every round in place of tests 1-4; such an effect is tried
     in every round until named."""
-    stages = list(start or [])
+    stages: list = []
     ranges = plausible_ranges(ctx.prep)
     remainders = _Remainders(ctx)
     while len(_effects(stages[-1] if stages else None)) < MAX_CAUSES:
@@ -465,7 +467,7 @@ def _importance(ctx: FitContext, joint: CandidateResult, singles: list, stages: 
 
 
 def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list | None = None,
-              start: list | None = None, library: dict | None = None, dictionary: bool = True,
+              library: dict | None = None, dictionary: bool = True,
               given: dict | None = None) -> Attribution:
     """Fit every candidate, select and name the causes, and give the verdict (module
     docstring); where the gap lies is the residual map of the evidence (``ctx.evidence.where``).
@@ -479,9 +481,6 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
         Compute the black-box ceiling.
     singles : list of CandidateResult, optional
         The candidates already fitted alone on ``ctx`` (default: fitted here).
-    start : list of CandidateResult, optional
-        Stages named before (a switching law found at the surface): the selection goes on from
-        them.
     library : dict, optional
         Effect name -> :class:`~.library.Candidate`: the candidates to fit alone (default
         :data:`~.library.LIBRARY`). A fleet leaves out what stays per flight (``command_delay``).
@@ -491,8 +490,8 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
     given : dict, optional
         Effect -> the :class:`Test` of its single fit where it has its own held-out test: the
         switching law at the surface, judged on the crossings' held-out chunks (whose intervals
-        the residuals leave out). It then competes in the first round like every other single:
-        ordered by its held-out share, named only through gates 6 and 7.
+        the residuals leave out). It then competes like every other candidate, in every round
+        until named: ordered by its held-out share, named only through gates 6 and 7.
     """
     where = ctx.evidence.where
     if singles is None:
@@ -502,7 +501,7 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
     if not where.significant:
         return Attribution(singles, [], None, "no_gap", ceil, evidence=ctx.evidence, shrink=resim.gap(None))
     tests, notes, shrinks, increments = [], [], {}, {}
-    stages = _select(ctx, singles, resim, tests, notes, shrinks, increments, start, dictionary, given)
+    stages = _select(ctx, singles, resim, tests, notes, shrinks, increments, dictionary, given)
     remainders = _Remainders(ctx)
     if not stages:
         att = Attribution(singles, [], None, "unexplained", ceil, None, tests, notes=notes, shrinks=shrinks,
