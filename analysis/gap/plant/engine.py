@@ -16,6 +16,7 @@ more.
 from __future__ import annotations
 
 import hashlib
+import threading
 from functools import lru_cache
 
 import casadi as ca
@@ -46,9 +47,9 @@ def _symbolic():
 
 
 @lru_cache(maxsize=None)
-def _mapped(columns: tuple | None = None) -> "_Buffered":
+def _function(columns: tuple | None = None) -> ca.Function:
     """The compiled accelerations over :data:`CHUNK` samples, with the Jacobian's ``columns``
-    (sorted parameter indices) if given."""
+    (sorted parameter indices) if given: one per process."""
     args, acc, jac = _symbolic()
     if columns is None:
         g = ca.Function("gap_acc", list(args), [acc])
@@ -58,7 +59,22 @@ def _mapped(columns: tuple | None = None) -> "_Buffered":
         # transposed: each sample's block is (6, len(columns)) row-major, the layout of the result
         tag = hashlib.sha256(np.asarray(columns, dtype=np.int64).tobytes()).hexdigest()[:10]
         g = ca.Function(f"gap_acc_jac_{tag}", list(args), [acc, jac[:, list(columns)].T])
-    return _Buffered(compiled(g.map(CHUNK, "serial")).function)
+    return compiled(g.map(CHUNK, "serial")).function
+
+
+#: Each thread's call buffers of the compiled Functions (:class:`_Buffered` is not thread-safe).
+_LOCAL = threading.local()
+
+
+def _mapped(columns: tuple | None = None) -> "_Buffered":
+    """:func:`_function` on this thread's own buffers (a diagnosis in each of several threads
+    never writes into another's inputs)."""
+    cache = getattr(_LOCAL, "buffers", None)
+    if cache is None:
+        cache = _LOCAL.buffers = {}
+    if columns not in cache:
+        cache[columns] = _Buffered(_function(columns))
+    return cache[columns]
 
 
 class _Buffered:
@@ -141,11 +157,11 @@ class Engine:
     Inputs are row-major arrays: ``x`` (N, 18) plant states, ``u`` (N, 5 or 11) inputs (the
     external wrench is zero if only 5 columns are given), ``p`` (NP,) or (N, NP) parameter
     vectors, ``medium`` (N,) codes. The compiled Functions are shared by the Engines of a
-    process (one per thread).
+    process, their call buffers are each thread's own.
     """
 
     def __init__(self):
-        self._acc = _mapped()
+        _mapped()  # compiled once, here rather than at the first call
 
     @staticmethod
     def _chunks(f: _Buffered, x, u, p, medium):
@@ -173,7 +189,7 @@ class Engine:
     def acc(self, x, u, p, medium) -> np.ndarray:
         """Accelerations (N, 6) ``[u v w p q r]`` dot."""
         out = np.empty((len(x), 6))
-        f = self._acc
+        f = _mapped()
         for s, e, k in self._chunks(f, x, u, p, medium):
             out[s:e] = f()[0].reshape(CHUNK, 6)[:k]
         return out
