@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from model import functions
-from model.compiled import compiled
+from model.compiled import FastFunction, compiled
 from model.parameters import NAMES
 
 __all__ = ["Engine", "CHUNK", "plant_states", "euler_to_quat_np"]
@@ -77,8 +77,9 @@ def _mapped(columns: tuple | None = None) -> "_Buffered":
     return cache[columns]
 
 
-class _Buffered:
-    """A mapped Function called on its own input buffers, which the caller fills in place.
+class _Buffered(FastFunction):
+    """A mapped Function (:class:`~model.compiled.FastFunction`'s buffers) called on its input
+    buffers as the caller fills them in place, not on copied arguments.
 
     Notes
     -----
@@ -88,17 +89,11 @@ class _Buffered:
     """
 
     def __init__(self, function: ca.Function):
-        self.inputs = [np.zeros(function.sparsity_in(i).numel()) for i in range(function.n_in())]
-        self.outputs = [np.zeros(function.sparsity_out(i).numel()) for i in range(function.n_out())]
-        self._buf, self._trigger = function.buffer()
-        for i, a in enumerate(self.inputs):
-            self._buf.set_arg(i, memoryview(a))
-        for i, a in enumerate(self.outputs):
-            self._buf.set_res(i, memoryview(a))
-        self.x = self.inputs[0].reshape(CHUNK, 18)
-        self.u = self.inputs[1].reshape(CHUNK, 11)
-        self.p = self.inputs[2].reshape(CHUNK, NP)
-        self.m = self.inputs[3]
+        super().__init__(function)
+        self.x = self._in[0].reshape(CHUNK, 18)
+        self.u = self._in[1].reshape(CHUNK, 11)
+        self.p = self._in[2].reshape(CHUNK, NP)
+        self.m = self._in[3]
         self._p_key = None  # bytes of the parameter vector tiled in ``p``, None if per sample
 
     def set_params(self, pv: np.ndarray) -> None:
@@ -119,7 +114,7 @@ class _Buffered:
 
     def __call__(self):
         self._trigger()
-        return self.outputs
+        return self._out
 
 
 def euler_to_quat_np(eul: np.ndarray) -> np.ndarray:
