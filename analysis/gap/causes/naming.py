@@ -52,6 +52,7 @@ class Resimulator:
         self.ev, self.window_s, self.max_windows = ev, window_s, max_windows
         self.through_surface = through_surface
         self._gap_weights = None
+        self._increments: dict = {}  # (id(joint), id(base)) -> (joint, base, increment)
         self.runs = 0
 
     def _models(self, joint):
@@ -80,9 +81,14 @@ class Resimulator:
 
     def increment(self, joint, base=None) -> float:
         """The share of the held-out simulation gap ``base`` leaves that ``joint`` removes, on
-        the windows where ``joint`` acts beyond ``base`` (``1 - after / before`` above the floor)."""
-        g = self._run(joint, base, self.action(joint, base), only_focus=True).gap()
-        return 1.0 - g["after"] / g["before"] if g["before"] > 0 else 0.0
+        the windows where ``joint`` acts beyond ``base`` (``1 - after / before`` above the floor).
+        Asked again of the same fits (the switching law, chosen by its increment, then judged by
+        it), it is not simulated again."""
+        key = (id(joint), id(base))
+        if key not in self._increments:  # the fits are kept beside it: their ids stay theirs
+            g = self._run(joint, base, self.action(joint, base), only_focus=True).gap()
+            self._increments[key] = (joint, base, 1.0 - g["after"] / g["before"] if g["before"] > 0 else 0.0)
+        return self._increments[key][2]
 
     def gap_weights(self) -> np.ndarray:
         """Per interval and DOF, the excess density of its bin in its fold's training data,
