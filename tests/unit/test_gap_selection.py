@@ -32,14 +32,16 @@ class _Fit:
 
     point: tuple = ()
     theta: dict = None
+    #: effects whose fitted value this fit pushes out of its plausible range
+    out_of_range: tuple = ()
 
     @property
     def name(self):
         return self.candidate.name
 
     @property
-    def params(self):
-        return {}
+    def params(self):  # one value per effect: 2 outside its plausible range (0, 1), 0.5 inside
+        return {f"v_{e}": 2.0 if e in self.out_of_range else 0.5 for e in self.candidate.effects}
 
     @property
     def held_out_explained(self):
@@ -70,15 +72,19 @@ class _Resim:
         return self.table[key]
 
 
-def _select(monkeypatch, singles, joint_shares, shrinks, given=()):
-    """Run the selection with the singles' shares, the joint fits' shares and the shrinks."""
-    fits = {frozenset(e.split("+")): _Fit(_Cand(tuple(e.split("+"))), s) for e, s in joint_shares.items()}
+def _select(monkeypatch, singles, joint_shares, shrinks, given=(), out_of_range=None):
+    """Run the selection with the singles' shares, the joint fits' shares and the shrinks
+    (``out_of_range``: fit -> the effects whose value it pushes out of its plausible range)."""
+    bad = {frozenset(k.split("+")): tuple(v) for k, v in (out_of_range or {}).items()}
+    fits = {frozenset(e.split("+")): _Fit(_Cand(tuple(e.split("+"))), s, out_of_range=bad.get(frozenset(e.split("+")), ()))
+            for e, s in joint_shares.items()}
     monkeypatch.setattr(A, "combine", lambda base, point, theta, other: _Cand(base.effects + other.effects))
     monkeypatch.setattr(A, "fit_candidate", lambda ctx, cand: fits[frozenset(cand.effects)])
     monkeypatch.setattr(A, "plausible_ranges", lambda prep: {})
-    monkeypatch.setattr(A, "implausible", lambda values, ranges: [])
+    monkeypatch.setattr(A, "implausible", lambda values, ranges: [
+        {"name": n, "value": v} for n, v in values.items() if not 0.0 < v < 1.0])
     monkeypatch.setattr(A, "LIBRARY", {n: _Cand((n,)) for n in singles} | {"x": _Cand(("x",))})
-    monkeypatch.setattr(A, "EFFECT_PARAMS", {n: () for n in singles})
+    monkeypatch.setattr(A, "EFFECT_PARAMS", {n: (f"v_{n}",) for n in singles})
 
     def accept_all(ctx, res, base, need):  # tests 1-4 pass wherever the increment reaches the need
         share = float(((base.chi_ho if base is not None else res.chi0_ho) - res.chi_ho).sum())
@@ -89,7 +95,7 @@ def _select(monkeypatch, singles, joint_shares, shrinks, given=()):
     class _Ctx:
         prep = None
 
-    single_fits = [_Fit(_Cand((n,)), s) for n, s in singles.items()]
+    single_fits = [_Fit(_Cand((n,)), s, out_of_range=bad.get(frozenset((n,)), ())) for n, s in singles.items()]
     given_tests = {n: A.Test(n, singles[n], 9.0, 0.0, None, True, "its own held-out test") for n in given}
     resim = _Resim({(frozenset(j.split("+")), frozenset(b.split("+")) if b else frozenset()): v
                     for (j, b), v in shrinks.items()})
@@ -143,3 +149,28 @@ def test_a_candidate_rejected_on_every_base_is_never_named(monkeypatch, shrink):
         joint_shares={"a": 0.7, "b": 0.5, "a+b": 0.9},
         shrinks={("a", None): 0.6, ("b", None): shrink, ("a+b", "a"): shrink})
     assert stages == [("a",)]
+
+
+def test_a_first_cause_fitted_out_of_physics_is_not_named(monkeypatch):
+    # the flexible term explains most alone, its values pushed out of their plausible ranges
+    # (absorbing the two others): the damping is named first, then the lag beside it
+    stages, _ = _select(
+        monkeypatch,
+        singles={"pe": 0.85, "drag": 0.4, "lag": 0.3},
+        joint_shares={"pe": 0.85, "drag": 0.4, "lag": 0.3, "drag+pe": 0.5, "drag+lag": 0.8, "drag+lag+pe": 0.82},
+        shrinks={("pe", None): 0.9, ("drag", None): 0.6, ("drag+lag", "drag"): 0.5},
+        out_of_range={"pe": ["pe"], "drag+pe": ["pe"], "drag+lag+pe": ["pe"]})
+    assert stages == [("drag",), ("drag", "lag")]
+
+
+def test_an_addition_that_pushes_a_named_cause_out_of_physics_is_not_named(monkeypatch):
+    # the delay, refitted with the damping and the lag, drives the damping's value out of its
+    # range: it is absorbing a misfit, not adding a cause
+    stages, _ = _select(
+        monkeypatch,
+        singles={"drag": 0.6, "lag": 0.4, "delay": 0.3},
+        joint_shares={"drag": 0.6, "lag": 0.4, "delay": 0.3, "drag+lag": 0.9, "drag+delay": 0.62,
+                      "drag+lag+delay": 0.97},
+        shrinks={("drag", None): 0.6, ("drag+lag", "drag"): 0.5, ("drag+lag+delay", "drag+lag"): 0.4},
+        out_of_range={"drag+lag+delay": ["drag"]})
+    assert stages == [("drag",), ("drag", "lag")]

@@ -19,7 +19,10 @@ after round (at most :data:`MAX_CAUSES` causes):
      than :data:`FOLD_WORSE_SHARE` of the term's gain over all folds;
   4. on the extrapolation hold-out, where it carries excess, it does not do worse than the
      causes before it by more than :data:`EXTRAPOLATION_WORSE`;
-  5. (a further cause) its fitted parameters lie within their plausible ranges;
+  5. every fitted value lies within its plausible range, the causes' refitted beside it too (the
+     first cause's as well): a term pushed out of physics, or one that pushes a named cause out
+     of it, is absorbing a misfit (a flexible thrust and inertia error taking a hull's damping and
+     a motor's lag, a delay driving the damping beyond any hull's);
 
 * the passing ones are taken best increment first (at most :data:`SHRINK_TRIALS` of them) and
   the first that passes two more gates is named:
@@ -319,7 +322,18 @@ def _need(name: str, first: bool) -> float:
     return NEXT_SHARE + NEXT_SHARE_PER_PARAM * max(0, LIBRARY[name].n_params - 3)
 
 
-def _pair(ctx: FitContext, singles: list, tests: list) -> CandidateResult | None:
+def _plausible(t: Test, r: CandidateResult, ranges: dict) -> None:
+    """Test 5: every value of the fit within its plausible range, the causes' refitted beside
+    it too (``t`` rejected with the values otherwise): a term pushed out of physics, or one
+    that pushes a named cause out of it, is absorbing a misfit."""
+    own = {p for e in r.candidate.effects for p in EFFECT_PARAMS[e]}
+    flags = implausible({n: v for n, v in r.params.items() if n in own}, ranges)
+    if flags:
+        t.accepted = False
+        t.reason = "fitted outside its plausible range: " + ", ".join(f"{f['name']} = {f['value']:.3g}" for f in flags)
+
+
+def _pair(ctx: FitContext, singles: list, tests: list, ranges: dict) -> CandidateResult | None:
     """Where no candidate passes alone, two that only explain the gap together (each hiding
     the other: a damping fitted beside an unmodelled lag makes some segments worse): the pairs
     of the :data:`PAIR_POOL` best singles that remove anything, fitted jointly, the best if it
@@ -331,6 +345,8 @@ def _pair(ctx: FitContext, singles: list, tests: list) -> CandidateResult | None
         return None
     best = max(trials, key=lambda x: x.held_out_explained)
     t = test(ctx, best, None, FIRST_SHARE)
+    if t.accepted:
+        _plausible(t, best, ranges)
     tests.append(t)
     return best if t.accepted else None
 
@@ -392,17 +408,13 @@ def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shr
             else:
                 t = test(ctx, r, joint, _need(name, joint is None))
                 t.name = name
-            if t.accepted and joint is not None:
-                flags = implausible({n: v for n, v in r.params.items() if n in EFFECT_PARAMS[name]}, ranges)
-                if flags:  # a further term pushed out of physics is absorbing a misfit
-                    t.accepted = False
-                    t.reason = "fitted outside its plausible range: " + ", ".join(
-                        f"{f['name']} = {f['value']:.3g}" for f in flags)
+            if t.accepted:
+                _plausible(t, r, ranges)
             tests.append(t)
             if t.accepted:
                 passing.append((t.share, name, r))
         if not passing and joint is None:
-            pair = _pair(ctx, singles, tests)
+            pair = _pair(ctx, singles, tests, ranges)
             if pair is not None:
                 passing = [(pair.held_out_explained, "+".join(pair.candidate.effects), pair)]
         passing.sort(key=lambda p: -p[0])
