@@ -30,10 +30,10 @@ from tests.foreign.judge import judge
 SEED = 9463
 
 #: case -> why the diagnosis misses it today (measured at SEED with ``make validate``;
-#: docs/diagnosis.md, section 8). Three patterns: a drag on the unit (``D (1 + a cos 2 beta)``)
+#: docs/diagnosis.md, section 8). Four patterns: a drag on the unit (``D (1 + a cos 2 beta)``)
 #: taken by the hull's quadratic damping; the third of three effects (or the second of a surface
 #: pair) not added; where a surface effect and another switching law meet, the law or the effect
-#: named for both.
+#: named for both; a right effect fitted out of its plausible range (absorbing another), not named.
 MISSES: dict[str, str] = {
     "control_bias": "an attitude bias (random walk) of the estimator: unexplained, not no_gap (honest)",
     "unit_drag": "the unit's tilt-dependent drag taken by quadratic_damping (wrong)",
@@ -41,30 +41,32 @@ MISSES: dict[str, str] = {
     "own_law": "the foreign switching law, seen once a take-off: unexplained (honest)",
     "own_law_sphere": "surface_switching named, the wetted sphere (partial_submersion) not: its windows at the "
                       "surface shrink by 0 %",
-    "own_law_ventilation": "surface_thrust_loss named, surface_switching not",
+    "own_law_ventilation": "unexplained (honest): surface_thrust_loss fitted at the edge of its range (eta_in = 1, "
+                           "the whole thrust lost), the law makes a held-out fold worse",
     "hull_drag+air_drag+unit_drag": "surface_switching named alone, the three drags not (wrong)",
     "hull_drag+motor_dynamics+servo_rate": "motor_lag only: the damping and the servo not added",
     "hull_drag+sphere_hull+ventilation": "partial_submersion and quadratic_damping right; the ventilation not "
                                          "added",
     "hull_drag+own_law+actuator_delay": "unexplained, no cause (honest)",
     "air_drag+servo_rate+ventilation": "air_drag and servo_lag right; the ventilation not added",
-    "air_drag+own_law+parameter_error": "parameter_error and air_drag right; the law not named",
+    "air_drag+own_law+parameter_error": "air_drag right; parameter_error fitted out of its range (I_yyf 0.134-0.141 "
+                                        "against 0.123, plausible to 0.13) alone and beside it; the law not named",
     "unit_drag+motor_dynamics+ventilation": "motor_lag right; the unit drag taken by quadratic_damping, the "
                                             "ventilation not found",
     "unit_drag+servo_rate+sphere_hull": "servo_lag and partial_submersion right; the unit drag not added",
     "unit_drag+actuator_delay+parameter_error": "command_delay and parameter_error right (K_1T 12 % low); the "
                                                 "unit drag not added",
-    "hull_drag+motor_dynamics+parameter_error": "parameter_error only (K_1T 33 % low), absorbing the damping and "
-                                                "the motors",
     "air_drag+motor_dynamics+actuator_delay": "command_delay and air_drag right; the motors not added (the delay "
                                               "fitted 0.125 s absorbs their lag)",
     "unit_drag+motor_dynamics+own_law": "unexplained, no cause (honest)",
     "servo_rate+sphere_hull+own_law": "servo_lag right; surface_thrust_loss named for the wetting sphere and "
                                       "the law (wrong)",
     "servo_rate+sphere_hull+actuator_delay": "servo_lag and partial_submersion right; the delay not added",
-    "servo_rate+sphere_hull+parameter_error": "partial_submersion and parameter_error (K_1T 46 % low); the servo "
-                                              "not added",
-    "ventilation+own_law+actuator_delay": "command_delay and surface_thrust_loss right; the law not added",
+    "servo_rate+sphere_hull+parameter_error": "unexplained (honest): parameter_error fitted out of physics (K_1T "
+                                              "40 % low, the inertias), partial_submersion fits but shrinks the "
+                                              "held-out gap by 0 %",
+    "ventilation+own_law+actuator_delay": "command_delay right; surface_thrust_loss fitted at the edge of its range "
+                                          "(eta_in = 1), the law's re-simulation worse (-21 %, -33 %)",
     "hull_drag+ventilation+parameter_error": "surface_switching named alone for the ventilation, the damping and "
                                              "the parameter errors not (wrong)",
 }
