@@ -1,8 +1,9 @@
 """The forward selection of the causes (analysis/gap/causes/attribution._select) on stand-ins:
 the fits, the acceptance tests and the re-simulation replaced by tables, so that the rules of
 the selection itself are what is checked: a candidate with its own held-out test (the switching
-law, judged on the crossings) competes in every round, and a candidate that the re-simulation
-rejected on one base is judged again once a cause is named.
+law, judged on the crossings) competes in every round, a candidate that the re-simulation
+rejected on one base is judged again once a cause is named, and no fit whose values (its own, or
+those of the causes refitted beside it) leave their plausible ranges is named, the first too.
 """
 
 from __future__ import annotations
