@@ -25,12 +25,12 @@ import numpy as np
 
 from ..evidence.evidence import Evidence
 from ..evidence.where import Z_CELL
-from .shrink import ShrinkResult, shrink
+from .shrink import FOCUS_SHARE, ShrinkResult, shrink
 
 __all__ = ["Resimulator", "FOCUS"]
 
-#: Share of the weights the focus windows hold.
-FOCUS = 0.9
+#: Share of the weights the focus windows hold (the one of :func:`~.shrink.shrink`).
+FOCUS = FOCUS_SHARE
 
 
 class Resimulator:

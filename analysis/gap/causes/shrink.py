@@ -35,12 +35,15 @@ from ..evidence.segments import Segments
 from ..evidence.where import ZONES
 from ..plant.engine import plant_states
 
-__all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "simulate_windows", "shrink", "ILL_FACTOR"]
+__all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "simulate_windows", "shrink", "ILL_FACTOR",
+           "FOCUS_SHARE"]
 
 #: A window is cut where the noise alone moves its simulation by more than ILL_FACTOR times the
 #: median window's RMS and more than ILL_FLOOR (m/s); left out if less than a fifth remains.
 ILL_FACTOR = 10.0
 ILL_FLOOR = 0.05
+#: The gap is measured on the windows that hold this share of the weights, largest first.
+FOCUS_SHARE = 0.9
 
 
 @dataclass(frozen=True)
@@ -313,7 +316,7 @@ def _advance_interval(step, sims, x, medium, u, p, act, h, max_step) -> None:
 def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Parameters,
            window: float = 1.0, max_windows: int = 240, n_traces: int = 4, seed: int = 0,
            significant: np.ndarray | None = None, excess: np.ndarray | None = None,
-           focus_share: float = 0.9, noise=None, base_by_fold: dict | None = None,
+           focus_share: float = FOCUS_SHARE, noise=None, base_by_fold: dict | None = None,
            base_all: Parameters | None = None, only_focus: bool = False,
            through_surface: bool = False) -> ShrinkResult:
     """Simulation errors of the nominal (or a base) and the fitted model on the held-out windows.

@@ -18,7 +18,6 @@ pooled fit computes again only what the fleet's search asks beyond them.
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import tempfile
 import threading
 import time
@@ -29,7 +28,7 @@ import numpy as np
 
 from ..causes.fitting import FitContext
 from ..causes.remainder import periodic_remainder
-from ..causes.shrink import _focus, shrink
+from ..causes.shrink import FOCUS_SHARE, _focus, shrink
 from ..diagnose import diagnose
 from ..evidence.evidence import Evidence
 from ..evidence.prepare import prepare
@@ -305,13 +304,9 @@ def resimulate(key: str, after: dict, before: dict | None, acts: tuple | None, w
                          base_by_fold=None if base is None else {0: base}, base_all=base)
             r.resims[key] = out
         else:
-            out = dataclasses.replace(done, focus=_focus(done.windows, e, _FOCUS_SHARE) if done.windows else None)
+            out = dataclasses.replace(done, focus=_focus(done.windows, e, FOCUS_SHARE) if done.windows else None)
         out.window_excess = np.array([max(float(e[w.start:w.start + w.n].sum()), 0.0) for w in out.windows])
         return out
-
-
-#: the share of the weights :func:`~analysis.gap.causes.shrink.shrink` measures the gap on (its default)
-_FOCUS_SHARE = inspect.signature(shrink).parameters["focus_share"].default
 
 
 def _items(values: dict) -> tuple:

@@ -29,7 +29,7 @@ from ..causes.attribution import EXPLAINED_SHRINK, Attribution, attribute
 from ..causes.fitting import fit_candidate
 from ..causes.judgement import flag_implausible
 from ..causes.library import LIBRARY
-from ..causes.shrink import ShrinkResult
+from ..causes.shrink import FOCUS_SHARE, ShrinkResult
 from .pooled import PooledContext
 
 __all__ = ["PER_FLIGHT", "POOL_LIBRARY", "PooledResimulator", "Vehicle", "diagnose_vehicle", "pooled_shrink"]
@@ -63,14 +63,10 @@ class Vehicle:
     flight_shrink: list = field(default_factory=list)
 
 
-#: The gap is measured on the windows holding this share of the fleet's significant excess (as
-#: :func:`~analysis.gap.causes.shrink.shrink` does on one log).
-FOCUS_SHARE = 0.9
-
-
 def _concat(results: list) -> ShrinkResult:
     """The flights' re-simulated windows as one set, the gap measured on the windows that hold
-    :data:`FOCUS_SHARE` of the fleet's significant excess, largest first."""
+    :data:`~analysis.gap.causes.shrink.FOCUS_SHARE` of the fleet's significant excess, largest
+    first (as :func:`~analysis.gap.causes.shrink.shrink` does on one log)."""
     kept = [w for r in results for w in r.windows]
     arrays = [np.concatenate([getattr(r, a) for r in results]).reshape(-1, 6) for a in ("before", "after", "floor")]
     ew = np.concatenate([r.window_excess for r in results]) if kept else np.zeros(0)
