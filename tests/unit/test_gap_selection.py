@@ -3,7 +3,8 @@ the fits, the acceptance tests and the re-simulation replaced by tables, so that
 the selection itself are what is checked: a candidate with its own held-out test (the switching
 law, judged on the crossings) competes in every round, a candidate that the re-simulation
 rejected on one base is judged again once a cause is named, and no fit whose values (its own, or
-those of the causes refitted beside it) leave their plausible ranges is named, the first too.
+those of the causes refitted beside it) leave their plausible ranges is named, the first too; a
+round tries the candidates that promise most by the latest share measured of them.
 """
 
 from __future__ import annotations
@@ -175,3 +176,18 @@ def test_an_addition_that_pushes_a_named_cause_out_of_physics_is_not_named(monke
         shrinks={("drag", None): 0.6, ("drag+lag", "drag"): 0.5, ("drag+lag+delay", "drag+lag"): 0.4},
         out_of_range={"drag+lag+delay": ["drag"]})
     assert stages == [("drag",), ("drag", "lag")]
+
+
+def test_a_candidate_never_tried_is_not_kept_out_by_look_alikes_that_added_nothing(monkeypatch):
+    # the parameter error and the tilt damping are look-alikes of the lag (their single shares
+    # are the lag's gap): tried beside it they add nothing. The next round ranks them by that
+    # increment, not by their single share, so the servo lag, never tried, gets its trial
+    assert A.MAX_TRIALS == 3
+    stages, _ = _select(
+        monkeypatch,
+        singles={"lag": 0.6, "pe": 0.55, "qd": 0.5, "bh": 0.45, "delay": 0.4, "servo": 0.18},
+        joint_shares={"lag": 0.6, "pe": 0.55, "qd": 0.5, "bh": 0.45, "delay": 0.4, "servo": 0.18,
+                      "lag+pe": 0.61, "lag+qd": 0.8, "lag+bh": 0.62,
+                      "lag+qd+pe": 0.8, "lag+qd+bh": 0.8, "lag+qd+delay": 0.81, "lag+qd+servo": 0.93},
+        shrinks={("lag", None): 0.7, ("lag+qd", "lag"): 0.5, ("lag+qd+servo", "lag+qd"): 0.4})
+    assert stages == [("lag",), ("lag", "qd"), ("lag", "qd", "servo")]

@@ -4,9 +4,10 @@ Every candidate of the library is fitted alone (:func:`~.fitting.fit_candidate`)
 after round (at most :data:`MAX_CAUSES` causes):
 
 * the candidates not yet named (the first round: every single fit; later rounds: each refitted
-  JOINTLY with the causes accepted so far, the :data:`MAX_TRIALS` best single fits that alone
-  remove at least :data:`SCREEN_SHARE`) are judged by their **increment** over the causes before them, on held-out whole
-  segments (:func:`test`):
+  JOINTLY with the causes accepted so far, the :data:`MAX_TRIALS` of the single fits that alone
+  remove at least :data:`SCREEN_SHARE` whose latest measured share is largest: the increment of
+  the last round that tried them, else the single share) are judged by their **increment** over
+  the causes before them, on held-out whole segments (:func:`test`):
 
   1. the share of the nominal model's held-out excess chi-square it removes beyond them: at
      least :data:`FIRST_SHARE` (the first cause) or :data:`NEXT_SHARE` (a further one,
@@ -289,16 +290,22 @@ def _effects(r: CandidateResult | None) -> tuple:
     return () if r is None else tuple(r.candidate.effects)
 
 
-def _trials(ctx: FitContext, singles: list, joint: CandidateResult | None, always: tuple = ()) -> list:
-    """``(name, fit)`` of the candidates to judge this round: the singles first; then each of the
-    :data:`MAX_TRIALS` best single fits not yet named that alone remove
-    :data:`SCREEN_SHARE`, refitted with the causes (and those of ``always``, whose own held-out
-    test is not on the residuals: the switching law)."""
+def _trials(ctx: FitContext, singles: list, joint: CandidateResult | None, always: tuple = (),
+            latest: dict | None = None) -> list:
+    """``(name, fit)`` of the candidates to judge this round: the singles first; then, of the
+    single fits not yet named that alone remove :data:`SCREEN_SHARE`, the :data:`MAX_TRIALS`
+    that promise most, refitted with the causes (and those of ``always``, whose own held-out
+    test is not on the residuals: the switching law). What a candidate promises is the latest
+    share measured of it (``latest``): its increment in the last round that tried it, else its
+    single share (a look-alike of a named cause, whose single share was that cause's, does not
+    keep a candidate that was never tried out of the round)."""
     if joint is None:
         return [(r.name, r) for r in singles]
     named = set(_effects(joint))
-    names = [r.name for r in singles if r.name not in named
-             and (r.held_out_explained >= SCREEN_SHARE or r.name in always)]
+    latest = latest or {}
+    screened = [r for r in singles if r.name not in named
+                and (r.held_out_explained >= SCREEN_SHARE or r.name in always)]
+    names = [r.name for r in sorted(screened, key=lambda r: -latest.get(r.name, r.held_out_explained))]
     names = names[:MAX_TRIALS] + [n for n in names[MAX_TRIALS:] if n in always]
     own = {r.name: r.candidate for r in singles if r.name in always}  # the law the crossings chose
     cands = [combine(joint.candidate, joint.point, joint.theta, own.get(n, LIBRARY[n])) for n in names]
@@ -399,15 +406,18 @@ def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shr
     stages: list = []
     ranges = plausible_ranges(ctx.prep)
     remainders = _Remainders(ctx)
+    latest: dict = {}  # name -> its increment in the last round that tried it
     while len(_effects(stages[-1] if stages else None)) < MAX_CAUSES:
         joint = stages[-1] if stages else None
         passing = []
-        for name, r in _trials(ctx, singles, joint, tuple(given or ())):
+        for name, r in _trials(ctx, singles, joint, tuple(given or ()), latest):
             if name in (given or {}):
                 t = _given(given[name], r, joint)
             else:
                 t = test(ctx, r, joint, _need(name, joint is None))
                 t.name = name
+            if joint is not None:
+                latest[name] = t.share
             if t.accepted:
                 _plausible(t, r, ranges)
             tests.append(t)
