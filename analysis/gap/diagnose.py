@@ -247,7 +247,10 @@ def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution 
     folds' chunks, or by the library's search on the band's evidence, whichever shrinks the
     held-out simulation across the surface more. Its own held-out test (tests 1-4 of the others)
     is on the crossings: it must beat the model's own law on the held-out chunks by
-    ``TRUST_PER_ROOT sqrt(n)`` in chi-square. It is then ranked by its held-out share with the
+    ``TRUST_PER_ROOT sqrt(n)`` in chi-square, and, once other causes are named, beat it with
+    them in the model (each fold's chunks with the causes fitted without that fold): a law that
+    only made up for a lagging tilt or a drag at the crossings is not added beside them. It is
+    then ranked by its held-out share with the
     other single fits and named, like them, only if no dependence outside the library explains
     more and its re-simulation shrinks the gap where it acts by ``CAUSE_SHRINK``
     (:func:`~analysis.gap.causes.attribution.attribute`): a surface effect of another kind that
@@ -264,21 +267,11 @@ def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution 
     chunk_fold = fold[switching.chunk_rows]
     names = list(switching.laws)  # "model" first
     chi = np.array([switching.chunk_chi2[n] for n in names])
-    cv = chunk_fold >= 0
-
-    def best_without(f):
-        train = cv & (chunk_fold != f) if f is not None else cv
-        return int(np.argmin(chi[:, train].sum(axis=1))) if train.any() else 0
-
-    gain, n_held, fold_laws = 0.0, 0, []
-    for f in range(seg.n_folds):
-        held = cv & (chunk_fold == f)
-        b = best_without(f)
-        fold_laws.append(names[b])
-        gain += float(chi[0, held].sum() - chi[b, held].sum())
-        n_held += int(held.sum())
+    gain, n_held, fold_laws = _held_out_gain(lambda f: chi, chunk_fold, seg.n_folds)
+    fold_laws = [names[b] for b in fold_laws]
     margin = TRUST_PER_ROOT * math.sqrt(max(n_held, 1))
-    best = names[best_without(None)]
+    cv = chunk_fold >= 0
+    best = names[int(np.argmin(chi[:, cv].sum(axis=1)))] if cv.any() else "model"
     if best == "model" or gain <= margin:
         return None, evidence
     ctx = FitContext(evidence, evidence.where.mask)
@@ -303,8 +296,29 @@ def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution 
     law_test = Test("surface_switching", law.held_out_explained, gain / math.sqrt(12.0 * max(n_held, 1)),
                     0.0, None, True, f"the law '{best}' beats the model's on the held-out chunks of the "
                     f"surface band by {gain:.0f} in chi-square (margin {margin:.0f}, {n_held} chunks)")
+
+    def law_test_on(base):
+        """The law's own test on top of the causes named so far (``base``): each fold's chunks
+        judged with the causes fitted without that fold, the law chosen on the other folds'."""
+        if base is None:
+            return law_test
+        by_fold: dict = {}
+
+        def chi_of(f):
+            if f not in by_fold:
+                per = switching.chunk_chi2_with(prep, engine, prep.params.replace(**base.fold_params[f]))
+                by_fold[f] = np.array([per[n] for n in names])
+            return by_fold[f]
+
+        g, n, _ = _held_out_gain(chi_of, chunk_fold, seg.n_folds)
+        m = TRUST_PER_ROOT * math.sqrt(max(n, 1))
+        ok = g > m
+        return Test("surface_switching", law.held_out_explained, g / math.sqrt(12.0 * max(n, 1)), 0.0, None, ok,
+                    f"beside {'+'.join(base.candidate.effects)}, another law beats the model's on the held-out "
+                    f"chunks of the surface band by {g:.0f} in chi-square (margin {m:.0f}, {n} chunks)")
+
     singles = [law] + [fit_candidate(ctx, c) for n, c in LIBRARY.items() if n != "surface_switching"]
-    att = attribute(ctx, resim, with_ceiling=st.ceiling, singles=singles, given={"surface_switching": law_test})
+    att = attribute(ctx, resim, with_ceiling=st.ceiling, singles=singles, given={"surface_switching": law_test_on})
     if not att.causes:
         return None, evidence
     if "surface_switching" in att.causes:
@@ -318,6 +332,24 @@ def _with_its_law(prep, switching, engine: Engine, st: Settings) -> Attribution 
                          f"but the causes named explain it better: every cause was judged on the surface band, "
                          f"re-simulated across the surface")
     return att, evidence
+
+
+def _held_out_gain(chi_of, chunk_fold: np.ndarray, n_folds: int) -> tuple[float, int, list]:
+    """The chi-square another law removes from the held-out chunks of the surface band:
+    ``chi_of(f)`` (laws x chunks, the model's law first) with what is fitted without fold ``f``;
+    each fold's law the best on the other folds' chunks. Returns ``(gain, chunks held out, each
+    fold's law index)``."""
+    cv = chunk_fold >= 0
+    gain, n_held, fold_laws = 0.0, 0, []
+    for f in range(n_folds):
+        chi = chi_of(f)
+        train = cv & (chunk_fold != f)
+        b = int(np.argmin(chi[:, train].sum(axis=1))) if train.any() else 0
+        held = cv & (chunk_fold == f)
+        fold_laws.append(b)
+        gain += float(chi[0, held].sum() - chi[b, held].sum())
+        n_held += int(held.sum())
+    return gain, n_held, fold_laws
 
 
 def _unexplained_at_the_surface(att: Attribution, band: Evidence, switching, st: Settings) -> None:

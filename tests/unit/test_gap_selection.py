@@ -74,7 +74,7 @@ class _Resim:
         return self.table[key]
 
 
-def _select(monkeypatch, singles, joint_shares, shrinks, given=(), out_of_range=None):
+def _select(monkeypatch, singles, joint_shares, shrinks, given=(), out_of_range=None, on_base=None):
     """Run the selection with the singles' shares, the joint fits' shares and the shrinks
     (``out_of_range``: fit -> the effects whose value it pushes out of its plausible range)."""
     bad = {frozenset(k.split("+")): tuple(v) for k, v in (out_of_range or {}).items()}
@@ -99,6 +99,10 @@ def _select(monkeypatch, singles, joint_shares, shrinks, given=(), out_of_range=
 
     single_fits = [_Fit(_Cand((n,)), s, out_of_range=bad.get(frozenset((n,)), ())) for n, s in singles.items()]
     given_tests = {n: A.Test(n, singles[n], 9.0, 0.0, None, True, "its own held-out test") for n in given}
+    if on_base is not None:  # the own test judged again on top of the causes named so far
+        given_tests = {n: (lambda base, t=t: t if base is None else
+                           A.Test(t.name, t.share, 9.0, 0.0, None, on_base(base), "on top of the causes"))
+                       for n, t in given_tests.items()}
     resim = _Resim({(frozenset(j.split("+")), frozenset(b.split("+")) if b else frozenset()): v
                     for (j, b), v in shrinks.items()})
     tests, notes = [], []
@@ -191,3 +195,16 @@ def test_a_candidate_never_tried_is_not_kept_out_by_look_alikes_that_added_nothi
                       "lag+qd+pe": 0.8, "lag+qd+bh": 0.8, "lag+qd+delay": 0.81, "lag+qd+servo": 0.93},
         shrinks={("lag", None): 0.7, ("lag+qd", "lag"): 0.5, ("lag+qd+servo", "lag+qd"): 0.4})
     assert stages == [("lag",), ("lag", "qd"), ("lag", "qd", "servo")]
+
+
+@pytest.mark.parametrize("holds", [True, False])
+def test_a_law_is_added_only_if_it_still_beats_the_models_beside_the_causes(monkeypatch, holds):
+    # the law passes its own test alone; beside the servo lag, its test is made again with the
+    # lag in the model: where the lag was what the law made up for at the crossings, not added
+    stages, _ = _select(
+        monkeypatch,
+        singles={"servo": 0.6, "law": 0.01},
+        joint_shares={"servo": 0.6, "law": 0.01, "servo+law": 0.61},
+        shrinks={("servo", None): 0.5, ("servo+law", "servo"): 0.4},
+        given=("law",), on_base=lambda base: holds)
+    assert stages == ([("servo",), ("servo", "law")] if holds else [("servo",)])

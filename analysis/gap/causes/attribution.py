@@ -412,7 +412,8 @@ def _select(ctx: FitContext, singles: list, resim, tests: list, notes: list, shr
         passing = []
         for name, r in _trials(ctx, singles, joint, tuple(given or ()), latest):
             if name in (given or {}):
-                t = _given(given[name], r, joint)
+                own = given[name]
+                t = _given(own(joint) if callable(own) else own, r, joint)
             else:
                 t = test(ctx, r, joint, _need(name, joint is None))
                 t.name = name
@@ -510,10 +511,12 @@ def attribute(ctx: FitContext, resim, with_ceiling: bool = True, singles: list |
         Judge each cause against the dictionary of dependences (gate 6) and fit the remainder
         to it; a context without the smoothed states (a fleet's pooled one) cannot.
     given : dict, optional
-        Effect -> the :class:`Test` of its single fit where it has its own held-out test: the
-        switching law at the surface, judged on the crossings' held-out chunks (whose intervals
-        the residuals leave out). It then competes like every other candidate, in every round
-        until named: ordered by its held-out share, named only through gates 6 and 7.
+        Effect -> its own held-out test where that is not on the residuals: the switching law at
+        the surface, judged on the crossings' held-out chunks (whose intervals the residuals
+        leave out). A :class:`Test`, or a function of the causes named so far (None in the
+        first round) that gives the test on top of them (the crossings judged with those causes
+        in the model). It then competes like every other candidate, in every round until named:
+        ordered by its held-out share, named only through gates 6 and 7.
     """
     where = ctx.evidence.where
     if singles is None:

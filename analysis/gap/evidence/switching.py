@@ -83,6 +83,18 @@ class SwitchingCheck:
     chunk_rows: np.ndarray | None = field(default=None, repr=False)
     #: law -> its parameter overrides
     laws: dict = field(default_factory=dict, repr=False)
+    #: the chunks (interval indices of each) and the noise scale of their sums (6,)
+    chunks: list = field(default_factory=list, repr=False)
+    sig: np.ndarray | None = field(default=None, repr=False)
+
+    def chunk_chi2_with(self, prep: Prepared, engine: Engine, P) -> dict:
+        """Law -> chi-square of each chunk with the plant ``P`` (the nominal model and the
+        causes named so far) under that law: the crossings judged on top of the causes."""
+        if not self.chunks:
+            return {name: np.zeros(0) for name in self.laws}
+        rows = np.concatenate(self.chunks)
+        return {name: _chunk_chi2(prep, prep.increments(P.replace(**over), engine, rows=rows), rows, self.chunks,
+                                  self.sig) for name, over in self.laws.items()}
 
     def to_json(self) -> dict:
         return {"trusted": self.trusted, "intervals": self.intervals, "best_law": self.best,
@@ -139,5 +151,5 @@ def check_switching(prep: Prepared, engine: Engine) -> tuple[Prepared, Switching
     margin = TRUST_PER_ROOT * math.sqrt(len(chunks))
     trusted = chi2["model"] <= chi2[best] + margin and per_chunk <= BAND_FACTOR * reference
     check = SwitchingCheck(trusted, int(len(rows)), chi2, best, per_chunk, reference, margin, per,
-                           np.array([int(c[0]) for c in chunks]), laws)
+                           np.array([int(c[0]) for c in chunks]), laws, chunks, sig)
     return (prep.trusting_band() if trusted else prep), check
