@@ -43,7 +43,10 @@ MISSES: dict[str, str] = {
                       "surface shrink by 0 %",
     "own_law_ventilation": "unexplained (honest): surface_thrust_loss fitted at the edge of its range (eta_in = 1, "
                            "the whole thrust lost), the law makes a held-out fold worse",
-    "hull_drag+air_drag+unit_drag": "surface_switching named alone, the three drags not (wrong)",
+    "hull_drag+air_drag+unit_drag": "surface_switching named alone, the three drags not (wrong): the vehicle holds "
+                                    "its depth within 3 mm of z_delta for 20 s, its propellers in the air; one "
+                                    "excursion of the depth's noise (3.1 sigmas) decides water, which the hysteresis "
+                                    "holds, and a law 5 mm deeper removes that gap",
     "hull_drag+motor_dynamics+servo_rate": "motor_lag only: the damping and the servo not added",
     "hull_drag+sphere_hull+ventilation": "partial_submersion and quadratic_damping right; the ventilation not "
                                          "added",
@@ -68,7 +71,8 @@ MISSES: dict[str, str] = {
     "ventilation+own_law+actuator_delay": "command_delay right; surface_thrust_loss fitted at the edge of its range "
                                           "(eta_in = 1), the law's re-simulation worse (-21 %, -33 %)",
     "hull_drag+ventilation+parameter_error": "surface_switching named alone for the ventilation, the damping and "
-                                             "the parameter errors not (wrong)",
+                                             "the parameter errors not (wrong): as hull_drag+air_drag+unit_drag, "
+                                             "a dwell at z_delta given water by a 3.6-sigma excursion of the depth",
 }
 
 
