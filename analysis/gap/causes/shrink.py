@@ -36,7 +36,7 @@ from ..evidence.where import ZONES
 from ..plant.engine import plant_states
 
 __all__ = ["Window", "ShrinkResult", "windows_of", "simulate_window", "simulate_windows", "shrink", "ILL_FACTOR",
-           "FOCUS_SHARE"]
+           "FOCUS_SHARE", "window_weights", "focus_of"]
 
 #: A window is cut where the noise alone moves its simulation by more than ILL_FACTOR times the
 #: median window's RMS and more than ILL_FLOOR (m/s); left out if less than a fifth remains.
@@ -445,14 +445,24 @@ def shrink(prep: Prepared, seg: Segments, fitted_by_fold: dict, fitted_all: Para
     return out
 
 
-def _focus(windows, weights: np.ndarray, share: float) -> np.ndarray | None:
-    """The windows that hold ``share`` of the (non-negative) ``weights`` by interval, largest
-    first; None where the windows hold none."""
-    ew = np.array([max(float(weights[w.start:w.start + w.n].sum()), 0.0) for w in windows])
+def window_weights(windows, weights: np.ndarray) -> np.ndarray:
+    """Each window's share of the (non-negative) ``weights`` by interval."""
+    return np.array([max(float(weights[w.start:w.start + w.n].sum()), 0.0) for w in windows])
+
+
+def focus_of(ew: np.ndarray, share: float) -> np.ndarray | None:
+    """The windows of weights ``ew`` that hold ``share`` of them, largest first (ties in the
+    windows' order); None where they hold none."""
     if not ew.sum() > 0:
         return None
-    order = np.argsort(-ew)
+    order = np.argsort(-ew, kind="stable")
     cum = np.cumsum(ew[order]) / ew.sum()
     out = np.zeros(len(ew), dtype=bool)
     out[order[:int(np.searchsorted(cum, share) + 1)]] = True
     return out
+
+
+def _focus(windows, weights: np.ndarray, share: float) -> np.ndarray | None:
+    """The windows that hold ``share`` of the (non-negative) ``weights`` by interval, largest
+    first; None where the windows hold none."""
+    return focus_of(window_weights(windows, weights), share)

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..causes.fitting import FitContext
 from ..causes.remainder import periodic_remainder
-from ..causes.shrink import FOCUS_SHARE, _focus, shrink
+from ..causes.shrink import FOCUS_SHARE, _focus, shrink, window_weights
 from ..diagnose import diagnose
 from ..evidence.evidence import Evidence
 from ..evidence.prepare import prepare
@@ -305,7 +305,7 @@ def resimulate(key: str, after: dict, before: dict | None, acts: tuple | None, w
             r.resims[key] = out
         else:
             out = dataclasses.replace(done, focus=_focus(done.windows, e, FOCUS_SHARE) if done.windows else None)
-        out.window_excess = np.array([max(float(e[w.start:w.start + w.n].sum()), 0.0) for w in out.windows])
+        out.window_excess = window_weights(out.windows, e)
         return out
 
 

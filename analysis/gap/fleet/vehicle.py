@@ -29,7 +29,7 @@ from ..causes.attribution import EXPLAINED_SHRINK, Attribution, attribute
 from ..causes.fitting import fit_candidate
 from ..causes.judgement import flag_implausible
 from ..causes.library import LIBRARY
-from ..causes.shrink import FOCUS_SHARE, ShrinkResult
+from ..causes.shrink import FOCUS_SHARE, ShrinkResult, focus_of
 from .pooled import PooledContext
 
 __all__ = ["PER_FLIGHT", "POOL_LIBRARY", "PooledResimulator", "Vehicle", "diagnose_vehicle", "pooled_shrink"]
@@ -70,12 +70,7 @@ def _concat(results: list) -> ShrinkResult:
     kept = [w for r in results for w in r.windows]
     arrays = [np.concatenate([getattr(r, a) for r in results]).reshape(-1, 6) for a in ("before", "after", "floor")]
     ew = np.concatenate([r.window_excess for r in results]) if kept else np.zeros(0)
-    focus = None
-    if ew.sum() > 0:
-        order = np.argsort(-ew, kind="stable")
-        cum = np.cumsum(ew[order]) / ew.sum()
-        focus = np.zeros(len(ew), dtype=bool)
-        focus[order[:int(np.searchsorted(cum, FOCUS_SHARE) + 1)]] = True
+    focus = focus_of(ew, FOCUS_SHARE)
     return ShrinkResult(kept, *arrays, results[0].lever, {}, sum(r.dropped for r in results), focus,
                         results[0].window_s)
 
